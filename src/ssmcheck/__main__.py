@@ -1,0 +1,5 @@
+"""Make ``python -m ssmcheck`` work like the ``ssmcheck`` console script."""
+
+from ssmcheck.cli import main
+
+main()

@@ -1,0 +1,490 @@
+"""The NMPC of Pupa & Secchi (eqs. 7, 11–14), solved by real-time iteration (SPEC §4).
+
+Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input ``w_k = [u_k; alpha_k; xi_k]``
+with ``q_{k+1} = q_k + dt u_k`` and ``s_{k+1} = s_k + dt alpha_k sdot_hat(s_k)``.
+
+- Path preservation (7) with closed-loop correction:
+  ``J_T(q_k) u_k = x'_des(s_k) alpha_k sdot_hat(s_k) + K_p (x_des(s_k) - FK(q_k))``.
+- SSM (11)–(12): ``n_rh J_c(q_k) u_k <= v_max`` per robot capsule against the human predicted
+  to ``t + k dt`` (constant velocity from the latest measurement). At stage 0 — the command
+  that is executed — every robot capsule x human capsule pair is a hard row evaluated at the
+  true state (the linearisation is exact there). Later stages keep the ``pairs_per_capsule``
+  most constraining pairs per robot capsule and share one slack ``xi_k >= 0`` (heavily
+  penalised), so that a pessimistic prediction cannot make the executed step infeasible.
+- Bounds (13) on ``q``, ``u``, ``s``, ``alpha``; cost (14) ``W_a (1-alpha)^2 + W_u |u|^2``.
+
+One SQP step per control period (RTI, Gauss–Newton; the cost is already quadratic), warm
+started by shifting, solved with HPIPM (robust mode) through ``casadi.conic`` with the OCP
+structure given explicitly. The QP's own status and the stage-0 constraints are checked on
+every step; any failure returns the safe stop ``u = 0, alpha = 0`` with the reason.
+``solver="ipopt"`` solves the same problem (same linearised path/SSM data per stage, exact
+Euler dynamics) to convergence with IPOPT as the reference.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import asdict, dataclass
+from typing import Literal
+
+import casadi as ca
+import numpy as np
+
+from ssmcheck.control.base import STATUS_HUMAN_UNKNOWN, STATUS_OK, Command, PairLog
+from ssmcheck.control.linearisation import Lineariser
+from ssmcheck.control.problem import ControlProblem
+from ssmcheck.control.ssm_geometry import pair_geometry
+from ssmcheck.human import HumanCapsules, predict
+
+_INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
+
+
+@dataclass(frozen=True)
+class MpcSettings:
+    """NMPC parameters (defaults follow the paper: N = 8, W_alpha >> W_u)."""
+
+    horizon: int = 8  # N [-]
+    W_alpha: float = 10.0  # [-] weight of (1 - alpha)^2
+    W_u: float = 0.01  # [s^2/rad^2] weight of |u|^2
+    K_p: float = 20.0  # [1/s] path-error correction gain
+    pairs_per_capsule: int = 2  # human capsules per robot capsule at stages k >= 1
+    slack_weight: float = 1e5  # [s^2/m^2] quadratic weight of the SSM slack (stages >= 1)
+    slack_linear: float = 1e3  # [s/m] linear weight of the SSM slack
+    human_margin: float = 0.0  # [m] added to human radii by the controller (robustness)
+    solver: Literal["rti", "ipopt"] = "rti"
+    check_tol: float = 1e-6  # tolerance of the stage-0 constraint check [m/s]
+
+    def __post_init__(self) -> None:
+        from ssmcheck.errors import ProjectError
+
+        if self.horizon < 1:
+            raise ProjectError("horizon must be >= 1", field="mpc.horizon")
+        for name in ("W_alpha", "W_u", "K_p", "slack_weight", "slack_linear", "check_tol"):
+            if not getattr(self, name) > 0:
+                raise ProjectError(f"{name} must be > 0", field=f"mpc.{name}")
+        if self.human_margin < 0:
+            raise ProjectError("human_margin must be >= 0", field="mpc.human_margin")
+        if self.solver not in ("rti", "ipopt"):
+            raise ProjectError("solver must be 'rti' or 'ipopt'", field="mpc.solver")
+
+    def as_dict(self) -> dict:
+        """Plain dict for the run metadata."""
+        return asdict(self)
+
+
+class NmpcController:
+    """Closed-loop NMPC: one ``command`` call per control period."""
+
+    name = "mpc"
+
+    def __init__(self, problem: ControlProblem, settings: MpcSettings | None = None) -> None:
+        self.problem = problem
+        self.settings = settings or MpcSettings()
+        robot = problem.robot
+        self.n = robot.nq
+        self.m = problem.task_dim
+        self.N = self.settings.horizon
+        self.R = len(robot.capsules)
+        self.robot_radius = np.array([c.radius for c in robot.capsules], dtype=float)
+        self.capsule_labels = capsule_labels(robot.capsules)
+        self.lineariser = Lineariser(robot, self.m, self.N)
+        self.nx = self.n + 1
+        self.nw = self.n + 2  # u, alpha, slack
+        self._qp_cache: dict[int, _QpLayout] = {}
+        self._guess_U: np.ndarray | None = None  # (N, n)
+        self._guess_alpha: np.ndarray | None = None  # (N,)
+
+    # ----------------------------------------------------------------------------- public
+    def command(self, t: float, q: np.ndarray, s: float, human: HumanCapsules) -> Command:
+        """Command for ``[t, t + dt)``; ``human`` is the latest (delayed) measurement."""
+        start = time.perf_counter()
+        if not bool(np.all(human.known)):
+            self._guess_U = None
+            return Command.safe_stop(self.n, STATUS_HUMAN_UNKNOWN, time.perf_counter() - start)
+        try:
+            result = self._solve(t, np.asarray(q, float), float(s), human)
+        except (RuntimeError, ValueError, np.linalg.LinAlgError) as error:
+            self._guess_U = None
+            reason = f"solver_error: {type(error).__name__}"
+            return Command.safe_stop(self.n, reason, time.perf_counter() - start)
+        u, alpha, status, pairs = result
+        elapsed = time.perf_counter() - start
+        if status != STATUS_OK:
+            return Command.safe_stop(self.n, status, elapsed)
+        return Command(u=u, alpha=alpha, status=STATUS_OK, solve_time=elapsed, pairs=pairs)
+
+    # ---------------------------------------------------------------------------- helpers
+    def _initial_guess(self, q: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+        N, n = self.N, self.n
+        if self._guess_U is None:
+            return np.zeros((N, n)), np.ones(N)
+        U = np.vstack([self._guess_U[1:], self._guess_U[-1:]])
+        A = np.concatenate([self._guess_alpha[1:], self._guess_alpha[-1:]])
+        return U, A
+
+    def _rollout(self, q: np.ndarray, s: float, U: np.ndarray, A: np.ndarray):
+        """Exact Euler rollout of the guess: Q (N+1, n), S (N+1,)."""
+        N = self.N
+        Q = np.empty((N + 1, self.n))
+        S = np.empty(N + 1)
+        Q[0], S[0] = q, s
+        q_min, q_max = self.problem.robot.q_min, self.problem.robot.q_max
+        for k in range(N):
+            Q[k + 1] = np.clip(Q[k] + self.problem.dt * U[k], q_min, q_max)
+            S[k + 1] = self.problem.next_s(S[k], A[k])
+        return Q, S
+
+    def _layout(self, S_h: int) -> _QpLayout:
+        layout = self._qp_cache.get(S_h)
+        if layout is None:
+            M = min(self.settings.pairs_per_capsule, S_h)
+            rows0 = self.R * S_h
+            rows = [rows0] + [self.R * M] * (self.N - 1)
+            layout = _QpLayout(self, rows, M)
+            self._qp_cache[S_h] = layout
+        return layout
+
+    def _solve(self, t: float, q: np.ndarray, s: float, human: HumanCapsules):
+        p, st = self.problem, self.settings
+        N, n, m, dt = self.N, self.n, self.m, p.dt
+        U, A = self._initial_guess(q, s)
+        Q, S = self._rollout(q, s, U, A)
+        lin = self.lineariser.evaluate(Q[:N], U)
+        S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
+        layout = self._layout(S_h)
+
+        # Predicted human at the N stage instants (constant velocity from the measurement).
+        stage_times = t + dt * np.arange(N)
+        geometry = None
+        if S_h > 0 and self.R > 0:
+            pred = predict(human, stage_times)
+            geometry = pair_geometry(
+                lin.capsule_p0,
+                lin.capsule_p1,
+                self.robot_radius,
+                pred.p0,
+                pred.p1,
+                pred.radius,
+                pred.v0,
+                pred.v1,
+                p.ssm,
+                st.human_margin,
+            )
+
+        qp = layout.new_matrices()
+        sdots = np.array([p.sdot_hat(S[k]) for k in range(N)])
+        for k in range(N):
+            # ---- dynamics gap k: A x_k + B w_k - x_{k+1} = rhs
+            slope = p.sdot_hat_slope(S[k])
+            g0 = layout.gap_row(k)
+            xk, wk, xk1 = layout.x_col(k), layout.w_col(k), layout.x_col(k + 1)
+            qp.A[g0 : g0 + n, xk : xk + n] = np.eye(n)
+            qp.A[g0 : g0 + n, wk : wk + n] = dt * np.eye(n)
+            qp.A[g0 : g0 + n, xk1 : xk1 + n] = -np.eye(n)
+            qp.A[g0 + n, xk + n] = 1.0 + dt * A[k] * slope
+            qp.A[g0 + n, wk + n] = dt * sdots[k]
+            qp.A[g0 + n, xk1 + n] = -1.0
+            qp.lba[g0 + n] = qp.uba[g0 + n] = dt * A[k] * slope * S[k]
+
+            # ---- path equality (7): c(x, w) = J u - x' alpha sdot - K_p e = 0, linearised
+            r0 = layout.path_row(k)
+            J = lin.J_task[k]
+            e = p.task_error(lin.position[k], lin.rotation[k], S[k])
+            tangent = p.task_tangent(S[k])
+            c_bar = J @ U[k] - tangent * A[k] * sdots[k] - st.K_p * e
+            dc_dq = lin.dJu_dq[k] + st.K_p * J
+            dc_ds = -(p.task_tangent_slope(S[k]) * sdots[k] + tangent * slope) * A[k]
+            dc_ds = dc_ds - st.K_p * tangent
+            dc_da = -tangent * sdots[k]
+            rhs = dc_dq @ Q[k] + dc_ds * S[k] + J @ U[k] + dc_da * A[k] - c_bar
+            qp.A[r0 : r0 + m, xk : xk + n] = dc_dq
+            qp.A[r0 : r0 + m, xk + n] = dc_ds
+            qp.A[r0 : r0 + m, wk : wk + n] = J
+            qp.A[r0 : r0 + m, wk + n] = dc_da
+            qp.lba[r0 : r0 + m] = qp.uba[r0 : r0 + m] = rhs
+
+            # ---- SSM rows (11): n^T J_c u (- xi) <= v_max
+            if geometry is not None:
+                rows = layout.ssm_rows[k]
+                pairs = _select_pairs(geometry, k, layout.M if k > 0 else S_h)
+                base = layout.ssm_row(k)
+                for row, (i, j) in enumerate(pairs):
+                    sig = geometry.sigma[k, i, j]
+                    Jc = (1.0 - sig) * lin.J_p0[k, i] + sig * lin.J_p1[k, i]
+                    qp.A[base + row, wk : wk + n] = geometry.normal[k, i, j] @ Jc
+                    if k > 0:
+                        qp.A[base + row, wk + n + 1] = -1.0
+                    qp.uba[base + row] = geometry.v_max[k, i, j]
+                assert len(pairs) == rows
+
+        qp.set_bounds(q, s)
+        solution, status = layout.solve(qp, np.concatenate([Q[:N], U], axis=1), A, Q, S)
+        if status != STATUS_OK:
+            self._guess_U = None
+            return None, 0.0, status, ()
+        W = solution["w"]
+        u0, alpha0 = W[0, :n].copy(), float(np.clip(W[0, n], 0.0, 1.0))
+        status, pairs_log = self._check_stage0(q, s, u0, alpha0, lin, geometry, human)
+        if status != STATUS_OK:
+            self._guess_U = None
+            return None, 0.0, status, ()
+        self._guess_U = W[:, :n].copy()
+        self._guess_alpha = np.clip(W[:, n], 0.0, 1.0)
+        return u0, alpha0, STATUS_OK, pairs_log
+
+    def _check_stage0(self, q, s, u0, alpha0, lin, geometry, human):
+        """Never trust a QP step blindly: re-check the executed command's constraints."""
+        p, st, n = self.problem, self.settings, self.n
+        tol = st.check_tol
+        limit = p.robot.qdot_max
+        if not np.all(np.isfinite(u0)) or not np.isfinite(alpha0):
+            return "qp_nan", ()
+        if np.any(np.abs(u0) > limit + 1e-9):
+            return "qp_velocity_bound", ()
+        q1 = q + p.dt * u0
+        if np.any(q1 < p.robot.q_min - 1e-9) or np.any(q1 > p.robot.q_max + 1e-9):
+            return "qp_position_bound", ()
+        e = p.task_error(lin.position[0], lin.rotation[0], s)
+        residual = lin.J_task[0] @ u0 - p.task_tangent(s) * alpha0 * p.sdot_hat(s) - st.K_p * e
+        if np.max(np.abs(residual)) > tol:
+            return "qp_path_residual", ()
+        if geometry is None:
+            return STATUS_OK, tuple(PairLog("", np.inf, 0.0, np.inf, 0.0) for _ in range(self.R))
+        Jc = (1.0 - geometry.sigma[0, :, :, None, None]) * lin.J_p0[0][:, None] + geometry.sigma[
+            0, :, :, None, None
+        ] * lin.J_p1[0][:, None]
+        v_rh = np.einsum("rsa,rsan,n->rs", geometry.normal[0], Jc, u0)
+        margin = geometry.v_max[0] - v_rh
+        if np.min(margin) < -tol:
+            return "qp_ssm_violated", ()
+        names = human_segment_names(human)
+        worst = np.argmin(margin, axis=1)
+        logs = tuple(
+            PairLog(
+                names[j],
+                float(geometry.d[0, i, j]),
+                float(geometry.v_h[0, i, j]),
+                float(geometry.v_max[0, i, j]),
+                float(v_rh[i, j]),
+            )
+            for i, j in enumerate(worst)
+        )
+        return STATUS_OK, logs
+
+
+def human_segment_names(human: HumanCapsules) -> tuple[str, ...]:
+    """Segment names carried by a measurement (``segments`` attribute when present)."""
+    names = getattr(human, "segments", None)
+    if names:
+        return tuple(names)
+    count = human.radius.shape[-1] if human.radius.ndim else 0
+    return tuple(f"segment{j}" for j in range(count))
+
+
+def capsule_labels(capsules) -> tuple[str, ...]:
+    """Unique labels: the link name, suffixed ``#k`` when a link has several capsules."""
+    counts: dict[str, int] = {}
+    for c in capsules:
+        counts[c.link] = counts.get(c.link, 0) + 1
+    seen: dict[str, int] = {}
+    labels = []
+    for c in capsules:
+        if counts[c.link] == 1:
+            labels.append(c.link)
+        else:
+            labels.append(f"{c.link}#{seen.get(c.link, 0)}")
+            seen[c.link] = seen.get(c.link, 0) + 1
+    return tuple(labels)
+
+
+def _select_pairs(geometry, k: int, per_capsule: int) -> list[tuple[int, int]]:
+    """The ``per_capsule`` most constraining human capsules of every robot capsule at stage k."""
+    v_max = geometry.v_max[k]
+    d = geometry.d[k]
+    order = np.lexsort((d, v_max), axis=-1) if False else np.argsort(v_max + 1e-9 * d, axis=1)
+    return [(i, int(j)) for i in range(v_max.shape[0]) for j in order[i, :per_capsule]]
+
+
+@dataclass
+class _QpMatrices:
+    A: np.ndarray
+    lba: np.ndarray
+    uba: np.ndarray
+    lbx: np.ndarray
+    ubx: np.ndarray
+    layout: _QpLayout
+
+    def set_bounds(self, q: np.ndarray, s: float) -> None:
+        self.layout.fill_bounds(self, q, s)
+
+
+class _QpLayout:
+    """Index bookkeeping and the HPIPM solver for one number of human capsules."""
+
+    def __init__(self, ctrl: NmpcController, ssm_rows: list[int], M: int) -> None:
+        self.ctrl = ctrl
+        self.M = M
+        self.ssm_rows = ssm_rows
+        N, nx, nw, m = ctrl.N, ctrl.nx, ctrl.nw, ctrl.m
+        self.nz = N * (nx + nw) + nx
+        ng = [m + r for r in ssm_rows] + [0]
+        self.row_offsets = []
+        offset = 0
+        for k in range(N):
+            self.row_offsets.append(offset)
+            offset += nx + ng[k]
+        self.nrows = offset
+        # Sparsity: dense blocks on the OCP structure.
+        pattern = np.zeros((self.nrows, self.nz), dtype=bool)
+        for k in range(N):
+            g0, xk, xk1 = self.gap_row(k), self.x_col(k), self.x_col(k + 1)
+            pattern[g0 : g0 + nx, xk : xk + nx + nw] = True
+            pattern[g0 : g0 + nx, xk1 : xk1 + nx] = np.eye(nx, dtype=bool)
+            r0 = self.path_row(k)
+            pattern[r0 : r0 + ng[k], xk : xk + nx + nw] = True
+        rows, cols = np.nonzero(pattern.T)  # column-major (CSC) order
+        self._cols, self._rows = rows, cols
+        self.A_sparsity = ca.Sparsity.triplet(self.nrows, self.nz, cols.tolist(), rows.tolist())
+        # CSC order from casadi itself, to fill nonzeros consistently.
+        sp_rows = np.array(self.A_sparsity.row())
+        colind = np.array(self.A_sparsity.colind())
+        sp_cols = np.repeat(np.arange(self.nz), np.diff(colind))
+        self._fill_rows, self._fill_cols = sp_rows, sp_cols
+        # Cost (14): diagonal Hessian and gradient, constant.
+        st = ctrl.settings
+        h = np.zeros(self.nz)
+        g = np.zeros(self.nz)
+        n = ctrl.n
+        for k in range(N):
+            w = self.w_col(k)
+            h[w : w + n] = 2.0 * st.W_u
+            h[w + n] = 2.0 * st.W_alpha
+            g[w + n] = -2.0 * st.W_alpha
+            h[w + n + 1] = 2.0 * st.slack_weight
+            g[w + n + 1] = st.slack_linear
+        h[h == 0.0] = 1e-9  # states: tiny regularisation keeps the Riccati recursion definite
+        self.H = ca.DM(ca.Sparsity.diag(self.nz), h)
+        self.g = g
+        self.solver = ca.conic(
+            "nmpc_qp",
+            "hpipm",
+            {"h": self.H.sparsity(), "a": self.A_sparsity},
+            {
+                "N": N,
+                "nx": [nx] * (N + 1),
+                "nu": [nw] * N,
+                "ng": ng,
+                "inf": _INF,
+                "error_on_fail": False,
+                "print_problem": False,
+                "hpipm": {"mode": "robust", "iter_max": 60, "tol_stat": 1e-8, "tol_eq": 1e-9,
+                          "tol_ineq": 1e-9, "tol_comp": 1e-9, "warm_start": 0},
+            },
+        )
+        self.ipopt = None
+
+    # indices
+    def x_col(self, k: int) -> int:
+        return k * (self.ctrl.nx + self.ctrl.nw)
+
+    def w_col(self, k: int) -> int:
+        return k * (self.ctrl.nx + self.ctrl.nw) + self.ctrl.nx
+
+    def gap_row(self, k: int) -> int:
+        return self.row_offsets[k]
+
+    def path_row(self, k: int) -> int:
+        return self.row_offsets[k] + self.ctrl.nx
+
+    def ssm_row(self, k: int) -> int:
+        return self.path_row(k) + self.ctrl.m
+
+    def new_matrices(self) -> _QpMatrices:
+        A = np.zeros((self.nrows, self.nz))
+        lba = np.zeros(self.nrows)
+        uba = np.zeros(self.nrows)
+        for k in range(self.ctrl.N):
+            r = self.ssm_row(k)
+            lba[r : r + self.ssm_rows[k]] = -_INF
+        return _QpMatrices(A, lba, uba, np.zeros(self.nz), np.zeros(self.nz), self)
+
+    def fill_bounds(self, qp: _QpMatrices, q: np.ndarray, s: float) -> None:
+        ctrl = self.ctrl
+        robot, n = ctrl.problem.robot, ctrl.n
+        q_lo = np.where(np.isfinite(robot.q_min), robot.q_min, -_INF)
+        q_hi = np.where(np.isfinite(robot.q_max), robot.q_max, _INF)
+        for k in range(ctrl.N + 1):
+            x = self.x_col(k)
+            if k == 0:
+                qp.lbx[x : x + n] = qp.ubx[x : x + n] = q
+                qp.lbx[x + n] = qp.ubx[x + n] = s
+            else:
+                qp.lbx[x : x + n], qp.ubx[x : x + n] = q_lo, q_hi
+                qp.lbx[x + n], qp.ubx[x + n] = 0.0, ctrl.problem.s_max
+            if k < ctrl.N:
+                w = self.w_col(k)
+                qp.lbx[w : w + n], qp.ubx[w : w + n] = -robot.qdot_max, robot.qdot_max
+                qp.lbx[w + n], qp.ubx[w + n] = 0.0, 1.0
+                qp.lbx[w + n + 1] = 0.0
+                qp.ubx[w + n + 1] = 0.0 if k == 0 else _INF
+
+    def solve(self, qp: _QpMatrices, QU: np.ndarray, A_guess, Q, S):
+        ctrl = self.ctrl
+        N, n = ctrl.N, ctrl.n
+        z0 = np.zeros(self.nz)
+        for k in range(N + 1):
+            x = self.x_col(k)
+            z0[x : x + n], z0[x + n] = Q[k], S[k]
+            if k < N:
+                w = self.w_col(k)
+                z0[w : w + n], z0[w + n] = QU[k, n:], A_guess[k]
+        if ctrl.settings.solver == "ipopt":
+            return self._solve_ipopt(qp, z0)
+        values = qp.A[self._fill_rows, self._fill_cols]
+        result = self.solver(
+            h=self.H,
+            g=self.g,
+            a=ca.DM(self.A_sparsity, values),
+            lba=qp.lba,
+            uba=qp.uba,
+            lbx=qp.lbx,
+            ubx=qp.ubx,
+            x0=z0,
+        )
+        stats = self.solver.stats()
+        if not stats.get("success", False):
+            return None, f"qp_failed: {stats.get('return_status', 'unknown')}"
+        return self._unpack(np.asarray(result["x"]).ravel()), STATUS_OK
+
+    def _unpack(self, z: np.ndarray) -> dict:
+        ctrl = self.ctrl
+        W = np.stack([z[self.w_col(k) : self.w_col(k) + ctrl.nw] for k in range(ctrl.N)])
+        return {"w": W}
+
+    def _solve_ipopt(self, qp: _QpMatrices, z0: np.ndarray):
+        """Reference: the same QP data solved by IPOPT as an NLP (interior point, to tol)."""
+        if self.ipopt is None:
+            z = ca.MX.sym("z", self.nz)
+            a = ca.MX.sym("a", self.A_sparsity)
+            nlp = {
+                "x": z,
+                "p": a,
+                "f": 0.5 * ca.dot(ca.diag(self.H) * z, z) + ca.dot(ca.DM(self.g), z),
+                "g": ca.mtimes(a, z),
+            }
+            self.ipopt = ca.nlpsol(
+                "nmpc_ipopt",
+                "ipopt",
+                nlp,
+                {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-10,
+                 "ipopt.sb": "yes", "error_on_fail": False},
+            )
+        values = qp.A[self._fill_rows, self._fill_cols]
+        result = self.ipopt(
+            x0=z0, p=ca.DM(self.A_sparsity, values), lbg=qp.lba, ubg=qp.uba,
+            lbx=qp.lbx, ubx=qp.ubx,
+        )
+        stats = self.ipopt.stats()
+        if not stats.get("success", False):
+            return None, f"ipopt_failed: {stats.get('return_status', 'unknown')}"
+        return self._unpack(np.asarray(result["x"]).ravel()), STATUS_OK

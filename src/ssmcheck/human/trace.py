@@ -1,0 +1,375 @@
+"""The human trace: body capsules over time, and the queries the verifier and controller make.
+
+Two ways to ask where the human is:
+
+- :meth:`HumanTrace.sample` (offline, the verifier): linear interpolation between frames, with
+  velocities from a centred regression window over the recording (:mod:`.velocity`).
+- :meth:`HumanTrace.measure` (causal, the controller): only frames stamped at or before
+  ``t - latency`` are used (sample-and-hold of the newest one, backward velocities), followed
+  by :func:`predict` (constant velocity) over the horizon.
+
+Tracking gaps follow :class:`~ssmcheck.human.gaps.GapPolicy` (SPEC §7). When the human is
+unknown at a time (``known`` False), every capsule value at that time is NaN and only a
+stopped robot is compliant. A trace with no segments means nobody is in the cell: it is known
+(empty) at every time.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from ssmcheck.errors import HumanTraceError
+from ssmcheck.human.gaps import TIME_EPS, Gap, GapPolicy, find_gaps, last_tracked, next_tracked
+from ssmcheck.human.skeleton import SEGMENT_NAME
+from ssmcheck.human.velocity import VELOCITY_WINDOW, backward_velocity, frame_velocities
+
+__all__ = ["Gap", "GapPolicy", "HumanCapsules", "HumanTrace", "predict"]
+
+
+def _frozen(array: npt.ArrayLike, dtype: type = float) -> np.ndarray:
+    out = np.array(array, dtype=dtype)
+    out.setflags(write=False)
+    return out
+
+
+@dataclass(frozen=True, eq=False)
+class HumanCapsules:
+    """Human capsules at T query times (vectorised), in the cell frame.
+
+    Attributes:
+        t: (T,) query times [s] (for :meth:`HumanTrace.measure`: the stamp of the frame used).
+        p0: (T, S, 3) first endpoints of the capsule segments [m].
+        p1: (T, S, 3) second endpoints [m].
+        radius: (T, S) radii [m], already grown for bridged gaps.
+        v0: (T, S, 3) velocities of the first endpoints [m/s].
+        v1: (T, S, 3) velocities of the second endpoints [m/s].
+        known: (T,) False where the human is unknown (long gap, outside the recording): all
+            values at that time are NaN and only a stopped robot is compliant.
+    """
+
+    t: np.ndarray
+    p0: np.ndarray
+    p1: np.ndarray
+    radius: np.ndarray
+    v0: np.ndarray
+    v1: np.ndarray
+    known: np.ndarray
+
+    def __post_init__(self) -> None:
+        t = _frozen(self.t)
+        n = t.shape[0] if t.ndim == 1 else -1
+        p0 = _frozen(self.p0)
+        s = p0.shape[1] if p0.ndim == 3 else -1
+        shapes = {
+            "t": (t, (n,)),
+            "p0": (p0, (n, s, 3)),
+            "p1": (_frozen(self.p1), (n, s, 3)),
+            "radius": (_frozen(self.radius), (n, s)),
+            "v0": (_frozen(self.v0), (n, s, 3)),
+            "v1": (_frozen(self.v1), (n, s, 3)),
+            "known": (_frozen(self.known, bool), (n,)),
+        }
+        for name, (value, shape) in shapes.items():
+            if n < 0 or s < 0 or value.shape != shape:
+                raise HumanTraceError(
+                    f"HumanCapsules.{name} has shape {value.shape}, expected {shape}",
+                    field=name,
+                )
+            object.__setattr__(self, name, value)
+
+    @property
+    def segment_count(self) -> int:
+        """Number of segments S."""
+        return self.p0.shape[1]
+
+
+@dataclass(frozen=True, eq=False)
+class HumanTrace:
+    """Recorded human body capsules, in the cell frame.
+
+    Attributes:
+        t: (K,) frame times [s], strictly increasing.
+        segments: S segment names (e.g. ``"torso"``, ``"right_forearm"``).
+        p0: (K, S, 3) first endpoints [m]; a whole row is NaN where the segment is untracked.
+        p1: (K, S, 3) second endpoints [m]; NaN exactly where ``p0`` is.
+        radius: (S,) radii [m], constant per segment.
+        source: the file the trace came from, if any.
+    """
+
+    t: np.ndarray
+    segments: tuple[str, ...]
+    p0: np.ndarray
+    p1: np.ndarray
+    radius: np.ndarray
+    source: str | None = None
+
+    def __post_init__(self) -> None:
+        where = {"file": self.source}
+        t = _frozen(self.t)
+        if t.ndim != 1 or t.size == 0 or not np.all(np.isfinite(t)):
+            raise HumanTraceError("t must be a non-empty 1-D array of finite times [s]", **where)
+        bad = np.flatnonzero(np.diff(t) <= 0)
+        if bad.size:
+            raise HumanTraceError(
+                f"t must be strictly increasing; t[{bad[0] + 1}] = {t[bad[0] + 1]!r} "
+                f"follows t[{bad[0]}] = {t[bad[0]]!r}",
+                **where,
+                field="t",
+            )
+        segments = tuple(str(s) for s in self.segments)
+        for name in segments:
+            if not SEGMENT_NAME.match(name):
+                raise HumanTraceError(f"invalid segment name {name!r}", **where, field="segments")
+        if len(set(segments)) != len(segments):
+            raise HumanTraceError("duplicated segment names", **where, field="segments")
+        k, s = t.size, len(segments)
+        p0, p1 = _frozen(self.p0), _frozen(self.p1)
+        radius = _frozen(self.radius)
+        for name, value, shape in (
+            ("p0", p0, (k, s, 3)),
+            ("p1", p1, (k, s, 3)),
+            ("radius", radius, (s,)),
+        ):
+            if value.shape != shape:
+                raise HumanTraceError(
+                    f"{name} has shape {value.shape}, expected {shape}", **where, field=name
+                )
+        if np.isinf(p0).any() or np.isinf(p1).any():
+            raise HumanTraceError("endpoints must be finite or NaN (untracked)", **where)
+        lost = np.isnan(p0).any(axis=2)
+        if not (
+            np.array_equal(lost, np.isnan(p0).all(axis=2))
+            and np.array_equal(lost, np.isnan(p1).any(axis=2))
+            and np.array_equal(lost, np.isnan(p1).all(axis=2))
+        ):
+            raise HumanTraceError(
+                "a segment must be untracked as a whole: all six endpoint coordinates NaN or none",
+                **where,
+            )
+        if not np.all(np.isfinite(radius)) or np.any(radius < 0):
+            raise HumanTraceError("radii must be finite and >= 0 [m]", **where, field="radius")
+        for name, value in (("t", t), ("segments", segments), ("p0", p0), ("p1", p1)):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "radius", radius)
+        tracked = ~lost
+        tracked.setflags(write=False)
+        object.__setattr__(self, "_tracked", tracked)
+        object.__setattr__(self, "_last", last_tracked(tracked))
+        object.__setattr__(self, "_next", next_tracked(tracked))
+        object.__setattr__(self, "_values", np.concatenate([p0, p1], axis=2))
+        object.__setattr__(self, "_velocity_cache", {})
+
+    # --- plain properties -------------------------------------------------------------------
+
+    @property
+    def tracked(self) -> np.ndarray:
+        """(K, S) True where a segment is tracked."""
+        return self._tracked  # type: ignore[attr-defined]
+
+    @property
+    def frame_count(self) -> int:
+        """Number of frames K."""
+        return int(self.t.size)
+
+    @property
+    def duration(self) -> float:
+        """``t[-1] - t[0]`` [s]."""
+        return float(self.t[-1] - self.t[0])
+
+    @property
+    def rate(self) -> float | None:
+        """Median frame rate [Hz], None for a single frame."""
+        if self.t.size < 2:
+            return None
+        return float(1.0 / np.median(np.diff(self.t)))
+
+    def gaps(self, policy: GapPolicy | None = None) -> list[Gap]:
+        """Every tracking gap (see :mod:`ssmcheck.human.gaps` for the definitions)."""
+        return find_gaps(self.t, self.tracked, self.segments, policy or GapPolicy())
+
+    def frame_velocities(self, window: float = VELOCITY_WINDOW) -> tuple[np.ndarray, np.ndarray]:
+        """Endpoint velocities at every frame, (K, S, 3) each [m/s], NaN where untracked."""
+        cache = self._velocity_cache  # type: ignore[attr-defined]
+        if window not in cache:
+            vel = frame_velocities(self.t, self._values, self.tracked, window)  # type: ignore[attr-defined]
+            vel.setflags(write=False)
+            cache[window] = vel
+        vel = cache[window]
+        return vel[..., :3], vel[..., 3:]
+
+    # --- queries ----------------------------------------------------------------------------
+
+    def _empty(self, t: np.ndarray) -> HumanCapsules:
+        n = t.size
+        z = np.zeros((n, 0, 3))
+        return HumanCapsules(t, z, z, np.zeros((n, 0)), z, z, np.ones(n, dtype=bool))
+
+    def sample(
+        self,
+        times: npt.ArrayLike,
+        policy: GapPolicy | None = None,
+        *,
+        velocity_window: float = VELOCITY_WINDOW,
+    ) -> HumanCapsules:
+        """Capsules at arbitrary times, using the whole recording (offline, the verifier).
+
+        Between two frames in which a segment is tracked, endpoints and velocities are
+        interpolated linearly. Inside a bridged gap the endpoints are interpolated between the
+        frames around it (held at the nearest tracked frame for a gap at either end), the
+        velocity is the chord velocity across the gap (the held frame's velocity at an end), and
+        the radius grows by ``v_h_max * duration`` of the gap; at a time inside any other gap or
+        outside ``[t[0], t[-1]]`` the human is unknown.
+
+        Args:
+            times: (T,) query times [s].
+            policy: gap policy (default :class:`GapPolicy`).
+            velocity_window: width of the centred velocity regression window [s].
+
+        Returns:
+            Capsules at ``times``.
+        """
+        policy = policy or GapPolicy()
+        tq = np.atleast_1d(np.asarray(times, dtype=float))
+        if tq.ndim != 1 or not np.all(np.isfinite(tq)):
+            raise HumanTraceError("query times must be a 1-D array of finite numbers [s]")
+        if not self.segments:
+            return self._empty(tq)
+        t, k, s = self.t, self.t.size, len(self.segments)
+        seg = np.arange(s)[None, :]
+        inside = (tq >= t[0] - TIME_EPS) & (tq <= t[-1] + TIME_EPS)
+        j = np.clip(np.searchsorted(t, tq + TIME_EPS, side="right") - 1, 0, k - 1)
+        snap = tq - t[j] <= TIME_EPS
+        lo = j
+        hi = np.where(snap, j, np.minimum(j + 1, k - 1))
+        a = self._last[lo]  # type: ignore[attr-defined]
+        b = self._next[hi]  # type: ignore[attr-defined]
+        normal = (a == lo[:, None]) & (b == hi[:, None])
+        has_a, has_b = a >= 0, b < k
+        a_c, b_c = np.clip(a, 0, k - 1), np.clip(b, 0, k - 1)
+        ta = np.where(has_a, t[a_c], t[0])
+        tb = np.where(has_b, t[b_c], t[-1])
+        span = tb - ta  # [s] frame interval, or gap duration
+        bridged = ~normal & (has_a | has_b) & (span <= policy.max_bridge + TIME_EPS)
+        both = has_a & has_b
+        with np.errstate(invalid="ignore", divide="ignore"):
+            lam = np.where(both & (span > 0), (tq[:, None] - ta) / span, 0.0)
+            lam = np.clip(lam, 0.0, 1.0)[..., None]
+            xa = self._values[a_c, seg]  # type: ignore[attr-defined]
+            xb = self._values[b_c, seg]  # type: ignore[attr-defined]
+            pos = np.where(both[..., None], xa + lam * (xb - xa), np.where(has_a[..., None], xa, xb))
+            v0, v1 = self.frame_velocities(velocity_window)
+            vel_k = np.concatenate([v0, v1], axis=2)
+            va, vb = vel_k[a_c, seg], vel_k[b_c, seg]
+            chord = (xb - xa) / span[..., None]
+        vel_gap = np.where(both[..., None], chord, np.where(has_a[..., None], va, vb))
+        vel = np.where(normal[..., None], va + lam * (vb - va), vel_gap)
+        radius = self.radius[None, :] + np.where(bridged, policy.v_h_max * span, 0.0)
+        ok = inside[:, None] & (normal | bridged)
+        ok &= np.isfinite(pos).all(axis=2) & np.isfinite(vel).all(axis=2)
+        known = ok.all(axis=1)
+        pos[~known] = np.nan
+        vel[~known] = np.nan
+        radius[~known] = np.nan
+        return HumanCapsules(
+            tq, pos[..., :3], pos[..., 3:], radius, vel[..., :3], vel[..., 3:], known
+        )
+
+    def measure(
+        self,
+        t: float,
+        latency: float,
+        policy: GapPolicy | None = None,
+        *,
+        velocity_window: float = VELOCITY_WINDOW,
+    ) -> HumanCapsules:
+        """What a sensor with ``latency`` delivers at time ``t`` (causal, the controller).
+
+        Only frames stamped at or before ``t - latency`` are used (a 1 ns tolerance absorbs
+        floating-point noise in the stamps): the newest such frame, held. Velocities come from
+        a backward regression window ending at each segment's newest tracked frame. A segment
+        whose newest frames are missing is held at its last tracked frame with its radius grown
+        by ``v_h_max * (t - latency - t_last)`` while that is at most ``max_bridge``; beyond,
+        before a segment is first seen, or when ``t - latency`` is outside the recording, the
+        human is unknown.
+
+        Args:
+            t: current time [s].
+            latency: sensor latency [s], >= 0.
+            policy: gap policy (default :class:`GapPolicy`).
+            velocity_window: width of the backward velocity window [s].
+
+        Returns:
+            Capsules with T = 1; ``t`` is the stamp of the frame used (``t - latency`` when no
+            frame is available).
+        """
+        policy = policy or GapPolicy()
+        if not (np.isfinite(t) and np.isfinite(latency) and latency >= 0):
+            raise HumanTraceError(
+                f"measure needs a finite time and a latency >= 0 (got t={t!r}, latency={latency!r})",
+                field="latency",
+            )
+        avail = float(t) - float(latency)
+        frames, k, s = self.t, self.t.size, len(self.segments)
+        inside = frames[0] - TIME_EPS <= avail <= frames[-1] + TIME_EPS
+        j = int(np.searchsorted(frames, avail + TIME_EPS, side="right")) - 1
+        stamp = np.array([frames[j] if inside else avail])
+        if s == 0:
+            return self._empty(stamp)
+        nan3 = np.full((1, s, 3), np.nan)
+        unknown = HumanCapsules(stamp, nan3, nan3, np.full((1, s), np.nan), nan3, nan3, [False])
+        if not inside:
+            return unknown
+        a = self._last[j]  # type: ignore[attr-defined]
+        if np.any(a < 0):
+            return unknown
+        stale = np.where(a == j, 0.0, avail - frames[a])  # [s]
+        if np.any(stale > policy.max_bridge + TIME_EPS):
+            return unknown
+        vel = backward_velocity(frames, self._values, self.tracked, a, velocity_window)  # type: ignore[attr-defined]
+        if not np.all(np.isfinite(vel)):
+            return unknown
+        pos = self._values[a, np.arange(s)]  # type: ignore[attr-defined]
+        radius = self.radius + policy.v_h_max * stale
+        return HumanCapsules(
+            stamp,
+            pos[None, :, :3],
+            pos[None, :, 3:],
+            radius[None],
+            vel[None, :, :3],
+            vel[None, :, 3:],
+            [True],
+        )
+
+
+def predict(measurement: HumanCapsules, times: npt.ArrayLike) -> HumanCapsules:
+    """Constant-velocity prediction ``p + v (tau - t_meas)`` of a measurement (T = 1).
+
+    Args:
+        measurement: the output of :meth:`HumanTrace.measure`.
+        times: (T,) future times tau [s].
+
+    Returns:
+        Capsules at ``times``; radius, velocity and ``known`` are those of the measurement.
+    """
+    if measurement.t.size != 1:
+        raise HumanTraceError(
+            f"predict needs a single measurement (T = 1), got T = {measurement.t.size}",
+            fix="use HumanTrace.measure(t, latency) to get one",
+        )
+    tau = np.atleast_1d(np.asarray(times, dtype=float))
+    if tau.ndim != 1 or not np.all(np.isfinite(tau)):
+        raise HumanTraceError("prediction times must be a 1-D array of finite numbers [s]")
+    n = tau.size
+    dt = (tau - measurement.t[0])[:, None, None]
+    return HumanCapsules(
+        tau,
+        measurement.p0 + measurement.v0 * dt,
+        measurement.p1 + measurement.v1 * dt,
+        np.repeat(measurement.radius, n, axis=0),
+        np.repeat(measurement.v0, n, axis=0),
+        np.repeat(measurement.v1, n, axis=0),
+        np.repeat(measurement.known, n),
+    )

@@ -1,0 +1,106 @@
+"""Markdown report, short enough for a CI job summary (GitHub ``$GITHUB_STEP_SUMMARY``).
+
+One table of scenario × verdict × key figures, then one row per violated check with its worst
+violation, then the reasons of ERROR verdicts. Details live in the JSON and HTML reports.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from ssmcheck.report.digest import KEY_FIGURES, fmt, key_figures, worst_violations
+from ssmcheck.report.overall import overall_verdict, scenario_verdict
+from ssmcheck.verify.result import Verdict, VerificationResult
+
+__all__ = ["render_markdown"]
+
+_ICON = {
+    Verdict.PASS: "✅",
+    Verdict.FAIL: "❌",
+    Verdict.INCOMPLETE: "⚠️",
+    Verdict.ERROR: "⛔",
+}
+
+MAX_VIOLATION_ROWS = 20
+"""Worst-violation rows shown at most (one per scenario × violated check)."""
+
+
+def _cell(text: str) -> str:
+    """Escape a table cell: pipes and line breaks would break the row."""
+    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ") or " "
+
+
+def _row(cells: Sequence[str]) -> str:
+    return "| " + " | ".join(_cell(c) for c in cells) + " |"
+
+
+def render_markdown(
+    results: Sequence[VerificationResult], *, title: str = "ssmcheck compliance report"
+) -> str:
+    """Return the Markdown report.
+
+    Args:
+        results: One verified run per scenario.
+        title: Heading of the report.
+    """
+    overall = overall_verdict(results)
+    lines = [f"## {title}: {_ICON[overall]} {overall.value}", ""]
+    counts = {v: 0 for v in Verdict}
+    for r in results:
+        counts[scenario_verdict(r).verdict] += 1
+    lines.append(
+        f"{len(results)} scenario(s): "
+        + ", ".join(f"{n} {v.value}" for v, n in counts.items() if n)
+        if results
+        else "No scenario was verified."
+    )
+    lines.append("")
+    if results:
+        lines.append(_row(["scenario", "verdict", *(k.label for k in KEY_FIGURES)]))
+        lines.append(_row(["---"] * (2 + len(KEY_FIGURES))))
+        for r in results:
+            v = scenario_verdict(r).verdict
+            lines.append(_row([r.scenario, f"{_ICON[v]} {v.value}", *key_figures(r)]))
+        lines.append("")
+
+    rows = [(r, w) for r in results for w in worst_violations(r)]
+    if rows:
+        lines += ["### Worst violations", ""]
+        header = ["scenario", "check", "count", "t [s]", "link", "human segment"]
+        lines.append(_row([*header, "value", "bound", "margin"]))
+        lines.append(_row(["---"] * (len(header) + 3)))
+        for r, w in rows[:MAX_VIOLATION_ROWS]:
+            v, u = w.violation, f" {w.unit}" if w.unit else ""
+            lines.append(
+                _row(
+                    [
+                        r.scenario,
+                        w.check.name,
+                        str(w.check.violations),
+                        fmt(v.t),
+                        v.link or "—",
+                        v.human_segment or "—",
+                        fmt(v.value) + u,
+                        fmt(v.bound) + u,
+                        f"**{fmt(v.margin)}{u}**",
+                    ]
+                )
+            )
+        if len(rows) > MAX_VIOLATION_ROWS:
+            lines.append("")
+            lines.append(f"… {len(rows) - MAX_VIOLATION_ROWS} more rows in the JSON report.")
+        lines.append("")
+
+    notes = []
+    for r in results:
+        reported = scenario_verdict(r)
+        if reported.verdict is Verdict.ERROR or reported.reason:
+            reasons = [*r.messages, reported.reason]
+            notes.append(f"- **{r.scenario}** ({reported.verdict.value}): " + "; ".join(
+                m for m in reasons if m
+            ))
+        elif reported.verdict is Verdict.INCOMPLETE:
+            notes.append(f"- **{r.scenario}** (INCOMPLETE): the task did not reach the path end")
+    if notes:
+        lines += ["### Notes", "", *notes, ""]
+    return "\n".join(lines)

@@ -49,7 +49,10 @@ class Lineariser:
         dJu_dq = ca.jacobian(ca.mtimes(J, u), q)
         points0, points1, jac0, jac1 = [], [], [], []
         for capsule in robot.capsules:
-            for local, points, jacobians in ((capsule.p0, points0, jac0), (capsule.p1, points1, jac1)):
+            for local, points, jacobians in (
+                (capsule.p0, points0, jac0),
+                (capsule.p1, points1, jac1),
+            ):
                 p = kin.point_position(q, capsule.joint_id, ca.DM(np.asarray(local, float)))
                 points.append(p)
                 jacobians.append(ca.jacobian(p, q))

@@ -44,8 +44,8 @@ class MpcSettings:
     """NMPC parameters (defaults follow the paper: N = 8, W_alpha >> W_u)."""
 
     horizon: int = 8  # N [-]
-    W_alpha: float = 10.0  # [-] weight of (1 - alpha)^2
-    W_u: float = 0.01  # [s^2/rad^2] weight of |u|^2
+    W_alpha: float = 1000.0  # [-] weight of (1 - alpha)^2
+    W_u: float = 0.001  # [s^2/rad^2] weight of |u|^2
     K_p: float = 20.0  # [1/s] path-error correction gain
     pairs_per_capsule: int = 2  # human capsules per robot capsule at stages k >= 1
     slack_weight: float = 1e5  # [s^2/m^2] quadratic weight of the SSM slack (stages >= 1)
@@ -131,7 +131,8 @@ class NmpcController:
         q_min, q_max = self.problem.robot.q_min, self.problem.robot.q_max
         for k in range(N):
             Q[k + 1] = np.clip(Q[k] + self.problem.dt * U[k], q_min, q_max)
-            S[k + 1] = self.problem.next_s(S[k], A[k])
+            # Not clipped at s_max: the prediction may run past the end (see fill_bounds).
+            S[k + 1] = S[k] + self.problem.dt * A[k] * self.problem.sdot_hat(S[k])
         return Q, S
 
     def _layout(self, S_h: int) -> _QpLayout:
@@ -234,7 +235,7 @@ class NmpcController:
 
     def _check_stage0(self, q, s, u0, alpha0, lin, geometry, human):
         """Never trust a QP step blindly: re-check the executed command's constraints."""
-        p, st, n = self.problem, self.settings, self.n
+        p, st = self.problem, self.settings
         tol = st.check_tol
         limit = p.robot.qdot_max
         if not np.all(np.isfinite(u0)) or not np.isfinite(alpha0):
@@ -372,16 +373,26 @@ class _QpLayout:
             {
                 "N": N,
                 "nx": [nx] * (N + 1),
-                "nu": [nw] * N,
+                "nu": [nw] * N + [0],
                 "ng": ng,
                 "inf": _INF,
                 "error_on_fail": False,
                 "print_problem": False,
-                "hpipm": {"mode": "robust", "iter_max": 60, "tol_stat": 1e-8, "tol_eq": 1e-9,
-                          "tol_ineq": 1e-9, "tol_comp": 1e-9, "warm_start": 0},
+                "hpipm": {
+                    "mode": "robust",
+                    "iter_max": 200,
+                    "res_g_max": 1e-6,
+                    "res_b_max": 1e-8,
+                    "res_d_max": 1e-8,
+                    "res_m_max": 1e-8,
+                },
             },
         )
         self.ipopt = None
+        p = ctrl.problem
+        self.s_beyond = p.s_max + (N + 1) * p.dt * float(
+            np.max(p.timing.sdot_hat(np.linspace(0.0, p.s_max, 200)))
+        )
 
     # indices
     def x_col(self, k: int) -> int:
@@ -420,7 +431,11 @@ class _QpLayout:
                 qp.lbx[x + n] = qp.ubx[x + n] = s
             else:
                 qp.lbx[x : x + n], qp.ubx[x : x + n] = q_lo, q_hi
-                qp.lbx[x + n], qp.ubx[x + n] = 0.0, ctrl.problem.s_max
+                # The executed step must not overshoot the path end (k = 1); later predicted
+                # stages may run past it, along the end tangent, so that the cost (14) does not
+                # make the robot slow down geometrically on the last N steps.
+                s_hi = ctrl.problem.s_max if k == 1 else self.s_beyond
+                qp.lbx[x + n], qp.ubx[x + n] = 0.0, s_hi
             if k < ctrl.N:
                 w = self.w_col(k)
                 qp.lbx[w : w + n], qp.ubx[w : w + n] = -robot.qdot_max, robot.qdot_max
@@ -476,13 +491,22 @@ class _QpLayout:
                 "nmpc_ipopt",
                 "ipopt",
                 nlp,
-                {"ipopt.print_level": 0, "print_time": False, "ipopt.tol": 1e-10,
-                 "ipopt.sb": "yes", "error_on_fail": False},
+                {
+                    "ipopt.print_level": 0,
+                    "print_time": False,
+                    "ipopt.tol": 1e-10,
+                    "ipopt.sb": "yes",
+                    "error_on_fail": False,
+                },
             )
         values = qp.A[self._fill_rows, self._fill_cols]
         result = self.ipopt(
-            x0=z0, p=ca.DM(self.A_sparsity, values), lbg=qp.lba, ubg=qp.uba,
-            lbx=qp.lbx, ubx=qp.ubx,
+            x0=z0,
+            p=ca.DM(self.A_sparsity, values),
+            lbg=qp.lba,
+            ubg=qp.uba,
+            lbx=qp.lbx,
+            ubx=qp.ubx,
         )
         stats = self.ipopt.stats()
         if not stats.get("success", False):

@@ -24,7 +24,6 @@ import csv
 import io
 import os
 import re
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -144,9 +143,7 @@ def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
     """Parse canonical CSV text; ``file`` names the source in errors and ``source``."""
     lines = text.splitlines(keepends=True)
     skipped = 0
-    while skipped < len(lines) and (
-        lines[skipped].startswith("#") or lines[skipped].strip() == ""
-    ):
+    while skipped < len(lines) and (lines[skipped].startswith("#") or lines[skipped].strip() == ""):
         skipped += 1
     reader = csv.reader(lines[skipped:])
     header: list[str] | None = None
@@ -247,8 +244,8 @@ def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
                 radius[g], radius_line[g] = value, line
             elif value != radius[g]:
                 raise HumanTraceError(
-                    f"line {line}: radius {cells[6]} differs from {radius[g]!r} on line "
-                    f"{radius_line[g]}",
+                    f"line {line}: radius {cells[6]} differs from {float(radius[g])!r} on "
+                    f"line {radius_line[g]}",
                     file=file,
                     field=field,
                     fix="a segment has one radius; use the largest value on every row, or "
@@ -313,8 +310,8 @@ def write_canonical_csv(
     text = format_canonical_csv(trace, comments)
     tmp: str | None = None
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as fh:
+        tmp = str(path.parent / f".{path.name}.{os.getpid()}.tmp")
+        with open(tmp, "x", encoding="utf-8", newline="") as fh:
             fh.write(text)
         os.replace(tmp, path)
         tmp = None

@@ -19,7 +19,6 @@ from typing import Any
 
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.canonical_csv import (
-    format_canonical_csv,
     parse_canonical_csv,
     read_text_file,
     write_canonical_csv,
@@ -61,8 +60,7 @@ def detect_format(text: str, *, file: str | Path) -> str:
     hint = (
         "Vicon marker 'Trajectories' exports are not supported; export 'Objects'"
         if head == "Trajectories"
-        else "expected a canonical CSV (header starting with 't') or a Vicon Nexus "
-        "'Objects' export"
+        else "expected a canonical CSV (header starting with 't') or a Vicon Nexus 'Objects' export"
     )
     raise HumanTraceError(
         f"unrecognised human trace format, first line {first[:40]!r}", file=file, fix=hint
@@ -115,7 +113,11 @@ def read_human_file(
     if transform is not None:
         move = resolve_transform(transform, RigidTransform.identity())
         trace = HumanTrace(
-            trace.t, trace.segments, move.apply(trace.p0), move.apply(trace.p1), trace.radius,
+            trace.t,
+            trace.segments,
+            move.apply(trace.p0),
+            move.apply(trace.p1),
+            trace.radius,
             source=trace.source,
         )
     return kind, trace, None
@@ -147,18 +149,21 @@ def load_human_trace(
     return read_human_file(path, skeleton=skeleton, transform=transform)[1]
 
 
-def _provenance(path: Path, kind: str, export: ViconExport | None, skeleton: Skeleton,
-                transform: RigidTransform | None) -> list[str]:
+def _provenance(
+    path: Path,
+    kind: str,
+    export: ViconExport | None,
+    skeleton: Skeleton,
+    transform: RigidTransform | None,
+) -> list[str]:
     lines = [f"source: {path.name} ({kind})"]
     if export is not None:
         lines.append(f"frame rate: {export.rate:g} Hz, t = (Frame - 1) / rate")
         lines.append(
             "skeleton: "
-            + "; ".join(
-                f"{s.name} = {s.p0}->{s.p1} r {s.radius:g} m" for s in skeleton.segments
-            )
+            + "; ".join(f"{s.name} = {s.p0}->{s.p1} r {s.radius:g} m" for s in skeleton.segments)
         )
-        lines.append(f"positions rounded to 1e-9 m; mm -> m")
+        lines.append("positions converted mm -> m and rounded to 1e-9 m")
     if transform is not None:
         lines.append(f"transform mocap->cell: {transform.describe()}")
     return lines
@@ -214,7 +219,6 @@ __all__ = [
     "VICON",
     "convert_human_trace",
     "detect_format",
-    "format_canonical_csv",
     "load_human_trace",
     "read_human_file",
 ]

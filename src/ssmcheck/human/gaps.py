@@ -104,7 +104,8 @@ def find_gaps(
         if not lost.any():
             continue
         edges = np.diff(np.concatenate(([0], lost.astype(np.int8), [0])))
-        for first, stop in zip(np.flatnonzero(edges == 1), np.flatnonzero(edges == -1), strict=True):
+        starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
+        for first, stop in zip(starts, stops, strict=True):
             runs.setdefault((int(first), int(stop) - 1), []).append(s)
     gaps = []
     for (first, last), segs in sorted(runs.items()):

@@ -103,9 +103,7 @@ class Skeleton:
             tuple(replace(s, radius=radii.get(s.name, s.radius)) for s in self.segments)
         )
 
-    def capsules(
-        self, keypoints: Mapping[str, np.ndarray]
-    ) -> tuple[np.ndarray, np.ndarray]:
+    def capsules(self, keypoints: Mapping[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Segment endpoints from keypoint trajectories.
 
         Args:

@@ -114,8 +114,8 @@ class HumanTrace:
         bad = np.flatnonzero(np.diff(t) <= 0)
         if bad.size:
             raise HumanTraceError(
-                f"t must be strictly increasing; t[{bad[0] + 1}] = {t[bad[0] + 1]!r} "
-                f"follows t[{bad[0]}] = {t[bad[0]]!r}",
+                f"t must be strictly increasing; t[{bad[0] + 1}] = {float(t[bad[0] + 1])!r} "
+                f"follows t[{bad[0]}] = {float(t[bad[0]])!r}",
                 **where,
                 field="t",
             )
@@ -259,7 +259,8 @@ class HumanTrace:
             lam = np.clip(lam, 0.0, 1.0)[..., None]
             xa = self._values[a_c, seg]  # type: ignore[attr-defined]
             xb = self._values[b_c, seg]  # type: ignore[attr-defined]
-            pos = np.where(both[..., None], xa + lam * (xb - xa), np.where(has_a[..., None], xa, xb))
+            held = np.where(has_a[..., None], xa, xb)
+            pos = np.where(both[..., None], xa + lam * (xb - xa), held)
             v0, v1 = self.frame_velocities(velocity_window)
             vel_k = np.concatenate([v0, v1], axis=2)
             va, vb = vel_k[a_c, seg], vel_k[b_c, seg]
@@ -308,11 +309,12 @@ class HumanTrace:
         policy = policy or GapPolicy()
         if not (np.isfinite(t) and np.isfinite(latency) and latency >= 0):
             raise HumanTraceError(
-                f"measure needs a finite time and a latency >= 0 (got t={t!r}, latency={latency!r})",
+                f"measure needs a finite time and a latency >= 0 [s] "
+                f"(got t={t!r}, latency={latency!r})",
                 field="latency",
             )
         avail = float(t) - float(latency)
-        frames, k, s = self.t, self.t.size, len(self.segments)
+        frames, s = self.t, len(self.segments)
         inside = frames[0] - TIME_EPS <= avail <= frames[-1] + TIME_EPS
         j = int(np.searchsorted(frames, avail + TIME_EPS, side="right")) - 1
         stamp = np.array([frames[j] if inside else avail])

@@ -27,7 +27,7 @@ from pathlib import Path
 import numpy as np
 
 from ssmcheck.errors import HumanTraceError
-from ssmcheck.human.canonical_csv import parse_number, read_text_file
+from ssmcheck.human.canonical_csv import NUMBER, parse_number, read_text_file
 from ssmcheck.human.skeleton import DEFAULT_SKELETON, Skeleton
 from ssmcheck.human.trace import HumanTrace
 from ssmcheck.human.transform import DEFAULT_TRANSFORM, RigidTransform
@@ -200,6 +200,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
     frame = np.empty(k, dtype=np.int64)
     values = np.full((k, n_obj, 6), np.nan)
     n_cols = len(columns)
+    cells_ok = re.compile(rf"(?:{NUMBER.pattern})?(?:,(?:{NUMBER.pattern})?)*")
     for r, row in enumerate(data):
         line = 6 + r
         if len(row) != n_cols:
@@ -232,7 +233,13 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
                 field="Frame",
                 fix="remove the repeated or out-of-order rows",
             )
-        for i, name in enumerate(keypoints):
+        if cells_ok.fullmatch(",".join(row[2:])):  # fast path: every cell blank or a number
+            vals = np.array([c if c else "nan" for c in row[2:]], dtype=float)
+            lost = np.isnan(vals.reshape(n_obj, 2, 3))
+            if np.array_equal(lost.any(axis=2), lost.all(axis=2)):
+                values[r] = vals.reshape(n_obj, 6)
+                continue
+        for i, name in enumerate(keypoints):  # slow path, to name the offending cell
             cells = row[2 + 6 * i : 8 + 6 * i]
             for part, offset in (("rotation", 0), ("translation", 3)):
                 triple = cells[offset : offset + 3]

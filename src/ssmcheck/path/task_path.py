@@ -31,7 +31,7 @@ MIN_SEGMENT_LENGTH = 1e-9  # [m] consecutive waypoints closer than this count as
 QUATERNION_NORM_TOLERANCE = 1e-6  # [-] allowed | |q| - 1 | before a quaternion is refused
 _GAUSS_X, _GAUSS_W = np.polynomial.legendre.leggauss(8)
 _SUBDIVISIONS = 32  # arc-length table intervals per spline piece
-_CUSP_RATIO = 1e-3  # [-] min |dc/du| relative to its mean before the spline counts as a cusp
+_CUSP_RATIO = 1e-3  # [-] min |dc/du| (chord-length speed, ~1) before the spline counts as a cusp
 _SAMPLE_SPACING = 1e-3  # [m] dense sampling of the curve for distance queries
 
 
@@ -70,21 +70,33 @@ class _Spline:
         fractions = np.linspace(0.0, 1.0, _SUBDIVISIONS + 1)[:-1]
         table_u = (knots_u[:-1, None] + np.outer(chords, fractions)).ravel()
         self._table_u = np.append(table_u, knots_u[-1])
+        self._check_no_cusp(knots_u)
         lower, upper = self._table_u[:-1], self._table_u[1:]
         speeds = self._speed_at_gauss_nodes(lower, upper)
-        mean_speed = float(np.mean(speeds))
-        if float(np.min(speeds)) < _CUSP_RATIO * mean_speed:
-            worst = np.unravel_index(np.argmin(speeds), speeds.shape)[0]
-            raise TrajectoryError(
-                f"the spline through the waypoints nearly stops (cusp) near u = "
-                f"{lower[worst]:.4f} m of chord length",
-                field="path.waypoints",
-                fix="remove back-and-forth waypoints or space them more evenly",
-            )
         pieces = 0.5 * (upper - lower) * (speeds @ _GAUSS_W)
         self._table_s = np.concatenate([[0.0], np.cumsum(pieces)])
         self.length = float(self._table_s[-1])
         self._knot_s = self._table_s[::_SUBDIVISIONS].copy()
+
+    def _check_no_cusp(self, knots_u: np.ndarray) -> None:
+        """Refuse a spline whose speed ``|dc/du|`` nearly vanishes (exact minimum per piece)."""
+        coefficients = self._dc.c  # (3, pieces, 3): quadratic in the local parameter
+        for piece in range(coefficients.shape[1]):
+            squared = sum(
+                np.polynomial.Polynomial(coefficients[::-1, piece, axis]) ** 2 for axis in range(3)
+            )
+            width = knots_u[piece + 1] - knots_u[piece]
+            roots = squared.deriv().roots()
+            inside = (np.abs(roots.imag) < 1e-12) & (roots.real > 0) & (roots.real < width)
+            candidates = np.concatenate([[0.0, width], roots.real[inside]])
+            slowest = float(np.sqrt(max(np.min(squared(candidates)), 0.0)))
+            if slowest < _CUSP_RATIO:
+                raise TrajectoryError(
+                    f"the spline through the waypoints nearly stops (cusp) between waypoints "
+                    f"{piece} and {piece + 1} (|dx/du| = {slowest:.2g})",
+                    field="path.waypoints",
+                    fix="remove back-and-forth waypoints or space them more evenly",
+                )
 
     def _speed_at_gauss_nodes(self, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
         nodes = lower[..., None] + 0.5 * (upper - lower)[..., None] * (_GAUSS_X + 1.0)

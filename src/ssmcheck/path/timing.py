@@ -9,7 +9,9 @@ Three profiles, one value type :class:`Timing`:
   ``|x'(s)| = 1``); linear acceleration ``|xddot| <= max_acceleration`` where, since
   ``x' ⟂ x''`` for an arc-length path, ``|xddot|^2 = sddot^2 + kappa^2 sdot^4``; toppra needs
   linear constraints, so this disc in ``(sddot, kappa sdot^2)`` is replaced by the inscribed
-  regular 64-gon (conservative by at most ``1 - cos(pi/64)`` = 0.12 %). Optionally, for pose
+  regular 64-gon with vertices on both axes: purely tangential or purely normal acceleration
+  reaches ``max_acceleration`` exactly, mixed ones are conservative by at most
+  ``1 - cos(pi/64)`` = 0.12 %. Optionally, for pose
   tasks, angular speed ``|omega'(s)| sdot`` and angular acceleration ``|omega'(s)| |sddot|``
   (within each slerp piece; at a waypoint the larger of the two pieces' rates is used). Between
   grid points ``sdot^2`` is linear in ``s`` (constant ``sddot``), as toppra assumes.
@@ -27,8 +29,10 @@ use to step ``s``.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -210,8 +214,8 @@ def toppra_timing(
         TrajectoryError: a limit is not positive, or toppra finds no feasible profile.
     """
     import toppra
-    from toppra.constraint import DiscretizationType
 
+    adapters = _toppra_classes()
     limits = {
         "max_speed": max_speed,
         "max_acceleration": max_acceleration,
@@ -228,24 +232,22 @@ def toppra_timing(
                 field=f"timing.{name}",
             )
 
-    intervals = int(np.clip(np.ceil(path.length / GRID_SPACING), MIN_GRID_INTERVALS, 20_000))
+    intervals = int(np.clip(np.ceil(path.length / GRID_SPACING), MIN_GRID_INTERVALS, MAX_GRID_INTERVALS))
     grid = np.union1d(np.linspace(0.0, path.length, intervals + 1), path.waypoint_s)
     grid = grid[np.concatenate([[True], np.diff(grid) > 1e-9 * path.length])]
     grid[-1] = path.length
 
-    geometric_path = _ToppraPath(path)
+    geometric_path = adapters.ToppraPath(path)
     x_upper = np.full(len(grid), max_speed**2)
     constraints: list = []
     omega_rate = _angular_rate_on_grid(path, grid)
     if max_angular_speed is not None:
         with np.errstate(divide="ignore"):
             x_upper = np.minimum(x_upper, (max_angular_speed / omega_rate) ** 2)
-    constraints.append(_SpeedBound(x_upper))
-    constraints.append(_AccelerationDisc(path, max_acceleration, DiscretizationType.Interpolation))
+    constraints.append(adapters.SpeedBound(x_upper))
+    constraints.append(adapters.AccelerationDisc(path, max_acceleration))
     if max_angular_acceleration is not None:
-        constraints.append(
-            _AngularAccelerationBound(omega_rate, max_angular_acceleration, grid)
-        )
+        constraints.append(adapters.AngularAccelerationBound(omega_rate, max_angular_acceleration))
     algorithm = toppra.algorithm.TOPPRA(
         constraints, geometric_path, gridpoints=grid, solver_wrapper="seidel"
     )
@@ -283,90 +285,84 @@ def _angular_rate_on_grid(path: TaskPath, grid: np.ndarray) -> np.ndarray:
     return np.maximum(left, right)
 
 
-def _toppra_base_classes():  # pragma: no cover - trivial import helper
-    from toppra.constraint import LinearConstraint
+@functools.cache
+def _toppra_classes() -> SimpleNamespace:
+    """toppra adapters, built on first use (importing toppra takes ~0.7 s)."""
+    from toppra.constraint import DiscretizationType, LinearConstraint
+    from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
     from toppra.interpolator import AbstractGeometricPath
 
-    return LinearConstraint, AbstractGeometricPath
+    class ToppraPath(AbstractGeometricPath):
+        """A :class:`TaskPath` position curve seen by toppra (dof 3, parameter = arc length)."""
 
+        def __init__(self, path: TaskPath) -> None:
+            self._path = path
 
-_LinearConstraint, _AbstractGeometricPath = _toppra_base_classes()
+        def __call__(self, path_positions, order: int = 0) -> np.ndarray:
+            evaluate = (self._path.position, self._path.tangent, self._path.curvature_vector)
+            return evaluate[order](path_positions)
 
+        @property
+        def dof(self) -> int:
+            return 3
 
-class _ToppraPath(_AbstractGeometricPath):
-    """A :class:`TaskPath` position curve seen by toppra (dof 3, parameter = arc length)."""
+        @property
+        def path_interval(self) -> np.ndarray:
+            return np.array([0.0, self._path.length])
 
-    def __init__(self, path: TaskPath) -> None:
-        self._path = path
+    class SpeedBound(LinearConstraint):
+        """``0 <= sdot^2 <= x_upper(s_i)`` on the grid."""
 
-    def __call__(self, path_positions, order: int = 0) -> np.ndarray:
-        evaluate = (
-            self._path.position,
-            self._path.tangent,
-            self._path.curvature_vector,
-        )[order]
-        return evaluate(path_positions)
+        def __init__(self, x_upper: np.ndarray) -> None:
+            super().__init__()
+            self._x_upper = x_upper
 
-    @property
-    def dof(self) -> int:
-        return 3
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            xbound = np.column_stack([np.zeros(len(gridpoints)), self._x_upper])
+            return None, None, None, None, None, None, xbound
 
-    @property
-    def path_interval(self) -> np.ndarray:
-        return np.array([0.0, self._path.length])
+    class AccelerationDisc(LinearConstraint):
+        """``sddot^2 + (kappa sdot^2)^2 <= a_max^2`` by the inscribed regular polygon."""
 
+        def __init__(self, path: TaskPath, max_acceleration: float) -> None:
+            super().__init__()
+            self._path = path
+            self._a_max = max_acceleration
+            self.identical = True
+            self.set_discretization_type(DiscretizationType.Interpolation)
 
-class _SpeedBound(_LinearConstraint):
-    """``0 <= sdot^2 <= x_upper(s_i)`` on the grid."""
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            kappa = np.linalg.norm(self._path.curvature_vector(gridpoints), axis=-1)
+            n = len(gridpoints)
+            a = np.column_stack([np.ones(n), np.zeros(n)])
+            b = np.column_stack([np.zeros(n), kappa])
+            c = np.zeros((n, 2))
+            # Facet normals between the vertices, so pure tangential and pure normal
+            # acceleration (polygon vertices) reach a_max exactly.
+            angles = 2.0 * np.pi * (np.arange(POLYGON_SIDES) + 0.5) / POLYGON_SIDES
+            F = np.column_stack([np.cos(angles), np.sin(angles)])
+            g = np.full(POLYGON_SIDES, self._a_max * np.cos(np.pi / POLYGON_SIDES))
+            return canlinear_colloc_to_interpolate(
+                a, b, c, F, g, None, None, gridpoints, identical=True
+            )
 
-    def __init__(self, x_upper: np.ndarray) -> None:
-        super().__init__()
-        self._x_upper = x_upper
+    class AngularAccelerationBound(LinearConstraint):
+        """``|omega'(s_i)| |sddot| <= max_angular_acceleration`` on the grid."""
 
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        xbound = np.column_stack([np.zeros(len(gridpoints)), self._x_upper])
-        return None, None, None, None, None, None, xbound
+        def __init__(self, omega_rate: np.ndarray, limit: float) -> None:
+            super().__init__()
+            self._omega_rate = omega_rate
+            self._limit = limit
 
+        def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
+            with np.errstate(divide="ignore"):
+                u_max = np.where(self._omega_rate > 0.0, self._limit / self._omega_rate, 1e12)
+            ubound = np.column_stack([-u_max, u_max])
+            return None, None, None, None, None, ubound, None
 
-class _AccelerationDisc(_LinearConstraint):
-    """``sddot^2 + (kappa sdot^2)^2 <= a_max^2`` by the inscribed regular polygon."""
-
-    def __init__(self, path: TaskPath, max_acceleration: float, discretization) -> None:
-        super().__init__()
-        self._path = path
-        self._a_max = max_acceleration
-        self.identical = True
-        self.set_discretization_type(discretization)
-
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        from toppra.constraint import DiscretizationType
-        from toppra.constraint.linear_constraint import canlinear_colloc_to_interpolate
-
-        kappa = np.linalg.norm(self._path.curvature_vector(gridpoints), axis=-1)
-        n = len(gridpoints)
-        a = np.column_stack([np.ones(n), np.zeros(n)])
-        b = np.column_stack([np.zeros(n), kappa])
-        c = np.zeros((n, 2))
-        angles = 2.0 * np.pi * np.arange(POLYGON_SIDES) / POLYGON_SIDES
-        F = np.column_stack([np.cos(angles), np.sin(angles)])
-        g = np.full(POLYGON_SIDES, self._a_max * np.cos(np.pi / POLYGON_SIDES))
-        if self.discretization_type == DiscretizationType.Collocation:
-            return a, b, c, F, g, None, None
-        return canlinear_colloc_to_interpolate(
-            a, b, c, F, g, None, None, gridpoints, identical=True
-        )
-
-
-class _AngularAccelerationBound(_LinearConstraint):
-    """``|omega'(s_i)| |sddot| <= max_angular_acceleration`` on the grid."""
-
-    def __init__(self, omega_rate: np.ndarray, limit: float, grid: np.ndarray) -> None:
-        super().__init__()
-        self._omega_rate = omega_rate
-        self._limit = limit
-
-    def compute_constraint_params(self, path, gridpoints, *args, **kwargs):
-        with np.errstate(divide="ignore"):
-            u_max = np.where(self._omega_rate > 0.0, self._limit / self._omega_rate, 1e12)
-        ubound = np.column_stack([-u_max, u_max])
-        return None, None, None, None, None, ubound, None
+    return SimpleNamespace(
+        ToppraPath=ToppraPath,
+        SpeedBound=SpeedBound,
+        AccelerationDisc=AccelerationDisc,
+        AngularAccelerationBound=AngularAccelerationBound,
+    )

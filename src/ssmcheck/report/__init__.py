@@ -52,7 +52,9 @@ FORMATS: dict[str, Renderer] = {
 _ALIASES = {"md": "markdown"}
 _VALID = "json, markdown (or md), junit, html"
 _OPTION = "--report"
-_FIX = f"write --report FORMAT:PATH with FORMAT one of {_VALID}, e.g. --report html:reports/ssm.html"
+_FIX = (
+    f"write --report FORMAT:PATH with FORMAT one of {_VALID}, e.g. --report html:reports/ssm.html"
+)
 
 
 class ReportSpec(NamedTuple):

@@ -19,6 +19,7 @@ __all__ = [
     "describe",
     "fmt",
     "key_figures",
+    "total_violations",
     "worst_violations",
 ]
 
@@ -81,6 +82,11 @@ def check_unit(result: VerificationResult, check: str) -> str:
         if outcome.name == check:
             return outcome.unit
     return ""
+
+
+def total_violations(result: VerificationResult) -> int:
+    """Violations counted by the checks (at least the number listed in ``result.violations``)."""
+    return max(sum(c.violations for c in result.checks), len(result.violations))
 
 
 def _check_rank(name: str) -> int:

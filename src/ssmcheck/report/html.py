@@ -13,7 +13,13 @@ from datetime import UTC, datetime
 from html import escape
 
 from ssmcheck import __version__
-from ssmcheck.report.digest import KEY_FIGURES, describe, fmt, key_figures, worst_violations
+from ssmcheck.report.digest import (
+    KEY_FIGURES,
+    fmt,
+    key_figures,
+    total_violations,
+    worst_violations,
+)
 from ssmcheck.report.overall import overall_verdict, scenario_verdict
 from ssmcheck.report.plots import PLOT_KINDS, render_plots
 from ssmcheck.verify.result import Verdict, VerificationResult, Violation
@@ -131,15 +137,15 @@ def _scenario(i: int, r: VerificationResult) -> str:
     if reported.verdict is Verdict.INCOMPLETE:
         parts.append('<p class="msg">The task did not reach the end of the path.</p>')
     if r.summary is not None:
-        figures = [[escape(k.label), escape(x)] for k, x in zip(KEY_FIGURES, key_figures(r))]
+        figures = [
+            [escape(k.label), escape(x)] for k, x in zip(KEY_FIGURES, key_figures(r), strict=True)
+        ]
         parts += ["<h3>Summary figures</h3>", _table(["figure", "value"], figures, {1})]
     if r.checks:
         parts += ["<h3>Checks</h3>", _checks(r)]
     worst = worst_violations(r)
     if worst:
-        rows = [
-            [*_violation_row(w.violation, w.unit), str(w.check.violations)] for w in worst
-        ]
+        rows = [[*_violation_row(w.violation, w.unit), str(w.check.violations)] for w in worst]
         parts += [
             "<h3>Worst violation per check</h3>",
             _table([*_VIOLATION_HEADER, "detail", "count"], rows, {0, 4, 5, 6, 8}),
@@ -147,18 +153,20 @@ def _scenario(i: int, r: VerificationResult) -> str:
         units = {c.name: c.unit for c in r.checks}
         listed = r.violations[:MAX_VIOLATION_ROWS]
         rows = [_violation_row(v, units.get(v.check, "")) for v in listed]
+        total = total_violations(r)
         parts += [
-            f"<h3>All violations ({len(r.violations)})</h3>",
+            f"<h3>Violations ({total})</h3>",
             _table([*_VIOLATION_HEADER, "detail"], rows, {0, 4, 5, 6}),
         ]
-        if len(r.violations) > MAX_VIOLATION_ROWS:
-            parts.append(
-                f'<p class="note">{len(r.violations) - MAX_VIOLATION_ROWS} more violations '
-                "are listed in the JSON report.</p>"
-            )
+        if total > len(listed):
+            if len(r.violations) == total:
+                where = "all are in the JSON report"
+            else:
+                where = f"the verifier listed {len(r.violations)} (JSON report), counted the rest"
+            parts.append(f'<p class="note">{len(listed)} of {total} shown; {where}.</p>')
     if r.series is not None:
         parts.append("<h3>Plots</h3>")
-        for kind, png in render_plots(r.series, r.violations).items():
+        for kind, png in render_plots(r.series, r.violations, r.tolerances).items():
             caption = PLOT_KINDS[kind][0]
             parts.append(
                 f'<figure><img data-plot="{kind}" alt="{escape(caption)}" '
@@ -167,6 +175,9 @@ def _scenario(i: int, r: VerificationResult) -> str:
             )
     else:
         parts.append('<p class="note">No plots: the verifier produced no time series.</p>')
+    if r.tolerances:
+        tol = [[escape(k), escape(fmt(v))] for k, v in sorted(r.tolerances.items())]
+        parts += ["<h3>Tolerances</h3>", _table(["tolerance", "value (SI)"], tol, {1})]
     if r.inputs:
         items = "".join(
             f"<li>{escape(role)}: <code>{escape(path)}</code></li>"

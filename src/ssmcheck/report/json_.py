@@ -21,6 +21,7 @@ Numbers that are NaN or infinite are written as ``null``; the file is strict JSO
           "verdict_reason": str,            # why they differ; "" when equal
           "messages": [str, ...],           # warnings, the ERROR reason
           "inputs": {role: path, ...},
+          "tolerances": {name: number, ...},  # tol_p [m], tol_o [rad], tol_v [m/s]
           "summary": null | {
             "samples": int, "min_separation": m, "worst_ssm_margin": m/s,
             "worst_path_error": m, "execution_time": s, "nominal_duration": s,
@@ -30,7 +31,8 @@ Numbers that are NaN or infinite are written as ``null``; the file is strict JSO
             {"name": str, "passed": bool, "samples_checked": int, "violations": int,
              "worst_margin": number | null, "unit": str, "worst": null | violation}
           ],
-          "violations": [violation, ...]    # every violation, in the verifier's (time) order
+          "violations_total": int,          # sum of the checks' violation counts
+          "violations": [violation, ...]    # every violation the verifier listed, time order
         }
       ]
     }
@@ -38,6 +40,8 @@ Numbers that are NaN or infinite are written as ``null``; the file is strict JSO
 where ``violation`` is ``{"check", "t", "value", "bound", "margin", "link", "human_segment",
 "detail"}`` with ``margin = bound - value`` (negative means violated) in the check's ``unit``.
 ``passed`` is true only when the check examined at least one sample and found no violation.
+The verifier lists every violation up to a large cap per check (always including the worst);
+``violations_total`` > ``len(violations)`` says that some were counted but not listed.
 """
 
 from __future__ import annotations
@@ -49,6 +53,7 @@ from datetime import UTC, datetime
 from typing import Any
 
 from ssmcheck import __version__
+from ssmcheck.report.digest import total_violations
 from ssmcheck.report.overall import exit_code_for, overall_verdict, scenario_verdict
 from ssmcheck.verify.result import CheckOutcome, Summary, VerificationResult, Violation
 
@@ -116,8 +121,10 @@ def _scenario(r: VerificationResult) -> dict[str, Any]:
         "verdict_reason": reported.reason,
         "messages": list(r.messages),
         "inputs": dict(r.inputs),
+        "tolerances": {k: _number(v) for k, v in r.tolerances.items()},
         "summary": _summary(r.summary),
         "checks": [_check(c) for c in r.checks],
+        "violations_total": total_violations(r),
         "violations": [_violation(v) for v in r.violations],
     }
 

@@ -30,6 +30,11 @@ def _cell(text: str) -> str:
     return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ") or " "
 
 
+def _inline(text: str) -> str:
+    """Flatten text for one Markdown line."""
+    return text.replace("\n", " ").replace("*", "\\*")
+
+
 def _row(cells: Sequence[str]) -> str:
     return "| " + " | ".join(_cell(c) for c in cells) + " |"
 
@@ -59,8 +64,8 @@ def render_markdown(
         lines.append(_row(["scenario", "verdict", *(k.label for k in KEY_FIGURES)]))
         lines.append(_row(["---"] * (2 + len(KEY_FIGURES))))
         for r in results:
-            v = scenario_verdict(r).verdict
-            lines.append(_row([r.scenario, f"{_ICON[v]} {v.value}", *key_figures(r)]))
+            verdict = scenario_verdict(r).verdict
+            lines.append(_row([r.scenario, f"{_ICON[verdict]} {verdict.value}", *key_figures(r)]))
         lines.append("")
 
     rows = [(r, w) for r in results for w in worst_violations(r)]
@@ -95,12 +100,15 @@ def render_markdown(
     for r in results:
         reported = scenario_verdict(r)
         if reported.verdict is Verdict.ERROR or reported.reason:
-            reasons = [*r.messages, reported.reason]
-            notes.append(f"- **{r.scenario}** ({reported.verdict.value}): " + "; ".join(
-                m for m in reasons if m
-            ))
+            reasons = "; ".join(m for m in (*r.messages, reported.reason) if m)
+            reasons = reasons or "verification could not be performed"
+            notes.append(
+                f"- **{_inline(r.scenario)}** ({reported.verdict.value}): {_inline(reasons)}"
+            )
         elif reported.verdict is Verdict.INCOMPLETE:
-            notes.append(f"- **{r.scenario}** (INCOMPLETE): the task did not reach the path end")
+            notes.append(
+                f"- **{_inline(r.scenario)}** (INCOMPLETE): the task did not reach the path end"
+            )
     if notes:
         lines += ["### Notes", "", *notes, ""]
     return "\n".join(lines)

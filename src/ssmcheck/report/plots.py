@@ -10,10 +10,10 @@ Plot kinds (:data:`PLOT_KINDS`), after the paper's Figs. 5–6:
 
 - ``distance``: per robot capsule, the distance to the nearest human capsule [m] over time;
 - ``speeds``: per robot capsule, ``v_max`` (eq. 6 bound) and ``v_rh`` [m/s] over time, with
-  ``v_rh > v_max`` shaded;
+  ``v_rh > v_max + tol_v`` (a violation) shaded;
 - ``alpha_s``: the path-speed scaling ``alpha`` [-] and the path parameter ``s`` [m] over time;
 - ``ee_path``: end-effector path against the desired one in top (x-y) and side (x-z) views,
-  and the path error [mm] over time;
+  and the path error [mm] over time with ``tol_p``;
 - ``closest_approach``: robot and human capsules at the closest approach in top and side views.
 """
 
@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import base64
 import io
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -43,12 +43,17 @@ _HUMAN = "tab:orange"
 _VIOLATION = "tab:red"
 
 
-def _figure(width: float, height: float) -> Figure:
+def _figure(width: float, height: float, **margins: float) -> Figure:
+    """A figure with its own Agg canvas and fixed margins (fractions of the figure).
+
+    Fixed margins instead of a layout engine: ``constrained`` layout doubles the render time.
+    """
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(width, height), dpi=DPI, layout="constrained")
+    fig = Figure(figsize=(width, height), dpi=DPI)
     FigureCanvasAgg(fig)
+    fig.subplots_adjust(**margins)
     return fig
 
 
@@ -76,36 +81,54 @@ def _mark_violations(ax: Axes, violations: Sequence[Violation]) -> None:
         )
 
 
-def plot_distance(series: Series, violations: Sequence[Violation]) -> str:
+def plot_distance(
+    series: Series, violations: Sequence[Violation], tolerances: Mapping[str, float]
+) -> str:
     """Distance of each robot capsule to the nearest human capsule [m] over time."""
-    fig = _figure(_WIDTH, 3.0)
+    fig = _figure(_WIDTH, 3.0, left=0.08, right=0.8, bottom=0.16, top=0.9)
     ax = fig.add_subplot()
     for i, label in enumerate(series.capsule_labels):
         ax.plot(series.t, series.distance[:, i], lw=1.0, label=label)
     _mark_violations(ax, [v for v in violations if v.check == "ssm"])
+    if np.isfinite(series.snapshot_t):
+        ax.axvline(series.snapshot_t, ls=":", color="grey", lw=1.0, label="closest approach")
     ax.set_xlabel("t [s]")
     ax.set_ylabel("distance [m]")
     ax.set_title("robot capsule to nearest human capsule")
     ax.grid(alpha=0.3)
     if series.capsule_labels:
-        ax.legend(fontsize="x-small", ncols=2, loc="upper left", bbox_to_anchor=(1.0, 1.0))
+        ncols = 1 if len(series.capsule_labels) <= 10 else 2
+        ax.legend(fontsize="x-small", ncols=ncols, loc="upper left", bbox_to_anchor=(1.0, 1.0))
     return _png(fig)
 
 
-def plot_speeds(series: Series, violations: Sequence[Violation]) -> str:
-    """Per robot capsule: v_max (dashed) and v_rh (solid) [m/s], excess shaded red."""
+def plot_speeds(
+    series: Series, violations: Sequence[Violation], tolerances: Mapping[str, float]
+) -> str:
+    """Per robot capsule: v_max (dashed) and v_rh (solid) [m/s]; v_rh > v_max + tol_v shaded."""
     n = max(len(series.capsule_labels), 1)
     cols = min(n, 4)
     rows = -(-n // cols)
-    fig = _figure(_WIDTH, 1.7 * rows + 0.4)
+    height = 1.7 * rows + 0.6
+    fig = _figure(
+        _WIDTH,
+        height,
+        left=0.08,
+        right=0.98,
+        bottom=0.45 / height,
+        top=1.0 - 0.3 / height,
+        hspace=0.45,
+        wspace=0.25,
+    )
     axes = fig.subplots(rows, cols, squeeze=False, sharex=True)
     ssm = [v for v in violations if v.check == "ssm"]
+    tol_v = float(tolerances.get("tol_v", 0.0))
     for i, label in enumerate(series.capsule_labels):
         ax = axes[i // cols][i % cols]
         v_max, v_rh = series.v_max[:, i], series.v_rh[:, i]
         ax.plot(series.t, v_max, "--", lw=1.0, color="black", label="v_max")
         ax.plot(series.t, v_rh, lw=1.0, color=_ROBOT, label="v_rh")
-        over = np.nan_to_num(v_rh - v_max, nan=0.0) > 0.0
+        over = np.nan_to_num(v_rh - (v_max + tol_v), nan=0.0) > 0.0
         if over.any():
             ax.fill_between(series.t, v_max, v_rh, where=over, color=_VIOLATION, alpha=0.5)
         _mark_violations(ax, [v for v in ssm if v.link == label])
@@ -115,14 +138,16 @@ def plot_speeds(series: Series, violations: Sequence[Violation]) -> str:
     for j in range(len(series.capsule_labels), rows * cols):
         axes[j // cols][j % cols].set_axis_off()
     axes[0][0].legend(fontsize="x-small")
-    fig.supxlabel("t [s]", fontsize="small")
-    fig.supylabel("speed [m/s]", fontsize="small")
+    fig.supxlabel("t [s]", fontsize="small", y=0.02)
+    fig.supylabel("speed [m/s]", fontsize="small", x=0.01)
     return _png(fig)
 
 
-def plot_alpha_s(series: Series, violations: Sequence[Violation]) -> str:
+def plot_alpha_s(
+    series: Series, violations: Sequence[Violation], tolerances: Mapping[str, float]
+) -> str:
     """Path-speed scaling alpha [-] and path parameter s [m] over time."""
-    fig = _figure(_WIDTH, 3.2)
+    fig = _figure(_WIDTH, 3.2, left=0.08, right=0.98, bottom=0.15, top=0.96, hspace=0.1)
     ax_a, ax_s = fig.subplots(2, 1, sharex=True)
     ax_a.plot(series.t, series.alpha, lw=1.0, color=_ROBOT)
     ax_a.set_ylabel("alpha [-]")
@@ -136,9 +161,11 @@ def plot_alpha_s(series: Series, violations: Sequence[Violation]) -> str:
     return _png(fig)
 
 
-def plot_ee_path(series: Series, violations: Sequence[Violation]) -> str:
+def plot_ee_path(
+    series: Series, violations: Sequence[Violation], tolerances: Mapping[str, float]
+) -> str:
     """End-effector path vs desired, top (x-y) and side (x-z) views, and path error [mm]."""
-    fig = _figure(_WIDTH, 3.2)
+    fig = _figure(_WIDTH, 3.2, left=0.08, right=0.98, bottom=0.16, top=0.9, wspace=0.4)
     ax_xy, ax_xz, ax_e = fig.subplots(1, 3)
     ee, des = series.ee_position, series.desired_position
     for ax, (i, j), name in ((ax_xy, (0, 1), "top (x-y)"), (ax_xz, (0, 2), "side (x-z)")):
@@ -151,6 +178,10 @@ def plot_ee_path(series: Series, violations: Sequence[Violation]) -> str:
         ax.grid(alpha=0.3)
     ax_xy.legend(fontsize="x-small")
     ax_e.plot(series.t, series.path_error * 1e3, lw=1.0, color=_ROBOT)
+    tol_p = tolerances.get("tol_p")
+    if tol_p is not None and np.isfinite(tol_p):
+        ax_e.axhline(tol_p * 1e3, ls="--", color=_VIOLATION, lw=1.0, label="tol_p")
+        ax_e.legend(fontsize="x-small")
     path_checks = ("path_position", "path_curve_distance")
     _mark_violations(ax_e, [v for v in violations if v.check in path_checks])
     ax_e.set_xlabel("t [s]")
@@ -160,8 +191,10 @@ def plot_ee_path(series: Series, violations: Sequence[Violation]) -> str:
     return _png(fig)
 
 
-def _stadium(a: np.ndarray, b: np.ndarray, r: float, n: int = 16) -> np.ndarray:
+def _stadium(a: np.ndarray, b: np.ndarray, r: float, n: int = 17) -> np.ndarray:
     """Outline of a 2D capsule (segment a-b swept by a disc of radius r), shape (2n, 2).
+
+    ``n`` is odd so that the two apexes (along the segment axis) are outline points.
 
     The orthographic projection of a 3D capsule is exactly the 2D capsule of its projected
     segment with the same radius.
@@ -188,11 +221,13 @@ def _closest_pair(series: Series) -> tuple[np.ndarray, np.ndarray, float] | None
     return np.asarray(d.ca[i, j]), np.asarray(d.cb[i, j]), float(d.distance[i, j])
 
 
-def plot_closest_approach(series: Series, violations: Sequence[Violation]) -> str:
+def plot_closest_approach(
+    series: Series, violations: Sequence[Violation], tolerances: Mapping[str, float]
+) -> str:
     """Robot (blue) and human (orange) capsules at the closest approach, top and side views."""
     from matplotlib.patches import Polygon
 
-    fig = _figure(_WIDTH, 4.0)
+    fig = _figure(_WIDTH, 4.0, left=0.08, right=0.98, bottom=0.13, top=0.88, wspace=0.25)
     views = fig.subplots(1, 2)
     pair = _closest_pair(series)
     groups = (
@@ -225,7 +260,7 @@ def plot_closest_approach(series: Series, violations: Sequence[Violation]) -> st
             pad = 0.05 * float(max(hi - lo)) + 1e-3
             ax.set_xlim(lo[0] - pad, hi[0] + pad)
             ax.set_ylim(lo[1] - pad, hi[1] + pad)
-        ax.set_aspect("equal", adjustable="datalim")
+        ax.set_aspect("equal", adjustable="box")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]" if j == 1 else "z [m]")
         ax.set_title(name, fontsize="small")
@@ -238,7 +273,9 @@ def plot_closest_approach(series: Series, violations: Sequence[Violation]) -> st
     return _png(fig)
 
 
-PLOT_KINDS: dict[str, tuple[str, Callable[[Series, Sequence[Violation]], str]]] = {
+Plotter = Callable[[Series, Sequence[Violation], Mapping[str, float]], str]
+
+PLOT_KINDS: dict[str, tuple[str, Plotter]] = {
     "distance": ("Distance to the human per robot capsule", plot_distance),
     "speeds": ("ISO/TS 15066 bound v_max and robot speed towards the human v_rh", plot_speeds),
     "alpha_s": ("Path-speed scaling alpha and path parameter s", plot_alpha_s),
@@ -253,8 +290,15 @@ def has_snapshot(series: Series) -> bool:
     return len(series.robot_segments) > 0 and len(series.human_segments) > 0
 
 
-def render_plots(series: Series, violations: Sequence[Violation]) -> dict[str, str]:
+def render_plots(
+    series: Series,
+    violations: Sequence[Violation],
+    tolerances: Mapping[str, float] | None = None,
+) -> dict[str, str]:
     """Render every applicable plot kind of one run; return kind → base64 PNG.
+
+    ``tolerances`` (``VerificationResult.tolerances``) adds the ``tol_p`` line to the path
+    error plot.
 
     ``closest_approach`` is left out when the series has no snapshot capsules; every other kind
     is always drawn.
@@ -263,5 +307,5 @@ def render_plots(series: Series, violations: Sequence[Violation]) -> dict[str, s
     for kind, (_, draw) in PLOT_KINDS.items():
         if kind == "closest_approach" and not has_snapshot(series):
             continue
-        out[kind] = draw(series, violations)
+        out[kind] = draw(series, violations, tolerances or {})
     return out

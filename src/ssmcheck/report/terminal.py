@@ -1,7 +1,9 @@
 """Rich terminal summary of a verification: verdicts, checks, worst violations, key figures.
 
 Human text, not a contract: scripts should read the JSON report. Colour follows rich, which
-drops it when not on a terminal and honours ``NO_COLOR``.
+drops it when not on a terminal and honours ``NO_COLOR``. Every string is printed as plain
+:class:`rich.text.Text`, never as markup, so ``[m]`` in a label or a bracket in a file name
+shows as written.
 """
 
 from __future__ import annotations
@@ -12,7 +14,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from ssmcheck.report.digest import KEY_FIGURES, fmt, key_figures, worst_violations
+from ssmcheck.report.digest import fmt, total_violations, worst_violations
 from ssmcheck.report.overall import overall_verdict, scenario_verdict
 from ssmcheck.verify.result import Verdict, VerificationResult
 
@@ -30,13 +32,31 @@ def _verdict_text(v: Verdict) -> Text:
     return Text(v.value, style=VERDICT_STYLE[v])
 
 
+def _table(title: str | None, columns: Sequence[tuple[str, bool]], **kwargs: object) -> Table:
+    """A table whose headers are plain text; ``columns`` = (header, right-aligned)."""
+    table = Table(title=title, title_justify="left", **kwargs)  # type: ignore[arg-type]
+    for header, right in columns:
+        table.add_column(Text(header), justify="right" if right else "left")
+    return table
+
+
+def _row(table: Table, *cells: str | Text) -> None:
+    table.add_row(*(c if isinstance(c, Text) else Text(c) for c in cells))
+
+
 def _checks_table(r: VerificationResult) -> Table:
-    table = Table(title="checks", title_justify="left", show_edge=False, pad_edge=False)
-    table.add_column("check")
-    table.add_column("status")
-    table.add_column("samples", justify="right")
-    table.add_column("violations", justify="right")
-    table.add_column("worst margin", justify="right")
+    table = _table(
+        "checks",
+        [
+            ("check", False),
+            ("status", False),
+            ("samples", True),
+            ("violations", True),
+            ("worst margin", True),
+        ],
+        show_edge=False,
+        pad_edge=False,
+    )
     for c in r.checks:
         if c.violations > 0:
             status = Text("FAIL", style=VERDICT_STYLE[Verdict.FAIL])
@@ -45,7 +65,8 @@ def _checks_table(r: VerificationResult) -> Table:
         else:
             status = Text("ok", style="green")
         unit = f" {c.unit}" if c.unit else ""
-        table.add_row(
+        _row(
+            table,
             c.name,
             status,
             str(c.samples_checked),
@@ -59,43 +80,84 @@ def _violations_table(r: VerificationResult) -> Table | None:
     rows = worst_violations(r)
     if not rows:
         return None
-    table = Table(
-        title="worst violation per check", title_justify="left", show_edge=False, pad_edge=False
+    table = _table(
+        "worst violation per check",
+        [
+            ("t [s]", True),
+            ("check", False),
+            ("link", False),
+            ("human segment", False),
+            ("value", True),
+            ("bound", True),
+            ("margin", True),
+            ("count", True),
+        ],
+        show_edge=False,
+        pad_edge=False,
     )
-    for name, justify in (
-        ("t [s]", "right"),
-        ("check", "left"),
-        ("link", "left"),
-        ("human segment", "left"),
-        ("value", "right"),
-        ("bound", "right"),
-        ("margin", "right"),
-        ("count", "right"),
-    ):
-        table.add_column(name, justify=justify)  # type: ignore[arg-type]
     for w in rows:
         v, u = w.violation, f" {w.unit}" if w.unit else ""
-        table.add_row(
+        _row(
+            table,
             fmt(v.t),
             v.check,
             v.link or "—",
             v.human_segment or "—",
             fmt(v.value) + u,
             fmt(v.bound) + u,
-            Text(fmt(v.margin) + u, style="red"),
+            Text(fmt(v.margin) + u, style="bold red"),
             str(w.check.violations),
         )
     return table
 
 
-def _figures_table(results: Sequence[VerificationResult]) -> Table:
-    table = Table(title="summary", title_justify="left")
-    table.add_column("scenario")
-    table.add_column("verdict")
-    for k in KEY_FIGURES:
-        table.add_column(k.label, justify="right")
+def _figures_lines(r: VerificationResult) -> list[str]:
+    """The key figures of one scenario, on two lines."""
+    s = r.summary
+    if s is None:
+        return ["no summary figures: nothing was verified"]
+    return [
+        f"samples {s.samples} · min separation {fmt(s.min_separation)} m · "
+        f"worst SSM margin {fmt(s.worst_ssm_margin)} m/s · "
+        f"worst path error {fmt(s.worst_path_error, scale=1e3)} mm",
+        f"execution {fmt(s.execution_time)} s vs nominal {fmt(s.nominal_duration)} s "
+        f"(x{fmt(s.slowdown, 3)}) · alpha < 1 for {fmt(s.time_scaled)} s · "
+        f"stopped {fmt(s.time_stopped)} s",
+    ]
+
+
+def _overview_table(results: Sequence[VerificationResult]) -> Table:
+    table = _table(
+        "summary",
+        [
+            ("scenario", False),
+            ("verdict", False),
+            ("violations", True),
+            ("min sep. [m]", True),
+            ("SSM margin [m/s]", True),
+            ("path err. [mm]", True),
+            ("time / nominal [s]", True),
+        ],
+    )
     for r in results:
-        table.add_row(r.scenario, _verdict_text(scenario_verdict(r).verdict), *key_figures(r))
+        s = r.summary
+        figures = (
+            ["—"] * 4
+            if s is None
+            else [
+                fmt(s.min_separation),
+                fmt(s.worst_ssm_margin),
+                fmt(s.worst_path_error, scale=1e3),
+                f"{fmt(s.execution_time)} / {fmt(s.nominal_duration)}",
+            ]
+        )
+        _row(
+            table,
+            r.scenario,
+            _verdict_text(scenario_verdict(r).verdict),
+            str(total_violations(r)),
+            *figures,
+        )
     return table
 
 
@@ -112,23 +174,24 @@ def print_summary(results: Sequence[VerificationResult], console: Console) -> No
             (r.scenario, "bold"), "  ", _verdict_text(reported.verdict), f"  ({r.controller})"
         )
         console.rule(head, align="left")
-        console.print(f"run: {r.run_path}", highlight=False)
+        console.print(Text(f"run: {r.run_path}"))
         for message in (*r.messages, reported.reason):
             if message:
                 console.print(Text(message, style="yellow"))
         if reported.verdict is Verdict.INCOMPLETE:
             console.print(Text("the task did not reach the end of the path", style="yellow"))
+        for line in _figures_lines(r):
+            console.print(Text(line))
         if r.checks:
             console.print(_checks_table(r))
         violations = _violations_table(r)
         if violations is not None:
             console.print(violations)
-            console.print(
-                f"{len(r.violations)} violation(s) in total; every one is in the JSON report.",
-                highlight=False,
-            )
+            total, listed = total_violations(r), len(r.violations)
+            where = "all listed" if listed == total else f"{listed} listed"
+            console.print(Text(f"{total} violation(s) in total ({where} in the JSON report)."))
     if results:
-        console.print(_figures_table(results))
+        console.print(_overview_table(results))
     overall = overall_verdict(results)
     console.print(
         Text.assemble(

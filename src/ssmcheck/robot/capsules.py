@@ -68,7 +68,7 @@ from ssmcheck.errors import RobotModelError
 if TYPE_CHECKING:
     from ssmcheck.robot.model import RobotModel
 
-FIT_ALGORITHM = "ssmcheck-capsule-fit/1"
+FIT_ALGORITHM = "ssmcheck-capsule-fit/2"
 """Version of the fitting algorithm; part of the cache key (bump it when the fit changes)."""
 
 _CACHE_FORMAT = "ssmcheck-capsule-cache/1"
@@ -182,9 +182,10 @@ def enclosing_capsule(
 
     Candidate axes: the principal axes of the centres (PCA), the axis of trimesh's minimum
     cylinder, and the coordinate axes. For each axis the line passes through the centre of
-    the smallest circle enclosing the projected centres; the radius is the largest radial
-    reach ``rho_i + r_i``; each endpoint is then shrunk as far as its hemispherical cap still
-    encloses every ball (``t1 = max_i t_i - sqrt((r - r_i)^2 - rho_i^2)``, likewise ``t0``).
+    the smallest circle enclosing the projected balls (discs sampled on their rims); the
+    radius is the largest radial reach ``rho_i + r_i``; each endpoint is then shrunk as far as
+    its hemispherical cap still encloses every ball
+    (``t1 = max_i t_i - sqrt((r - r_i)^2 - rho_i^2)``, likewise ``t0``).
     The candidate of least volume wins. Enclosure holds by construction for any axis.
 
     Args:
@@ -252,7 +253,14 @@ def _capsule_along(
     e1 /= np.linalg.norm(e1)
     e2 = np.cross(axis, e1)
     planar = np.column_stack([centers @ e1, centers @ e2])
-    center2d = _circle_center(planar)
+    balls = radii > 0
+    if balls.any():  # a ball projects to a disc: let 16 points of its rim steer the centre
+        angles = np.linspace(0, 2 * np.pi, 16, endpoint=False)
+        rim = np.column_stack([np.cos(angles), np.sin(angles)])
+        discs = planar[balls][:, None, :] + radii[balls][:, None, None] * rim[None, :, :]
+        center2d = _circle_center(np.vstack([planar[~balls], discs.reshape(-1, 2)]))
+    else:
+        center2d = _circle_center(planar)
     origin = center2d[0] * e1 + center2d[1] * e2
     relative = centers - origin
     t = relative @ axis

@@ -75,7 +75,7 @@ class CasadiKinematics:
                 axis = np.eye(3)[aligned]
             elif kind in ("JointModelRevoluteUnaligned", "JointModelPrismaticUnaligned"):
                 aligned = -1
-                axis = np.array(joint.axis, dtype=float).reshape(3)
+                axis = np.array(joint.extract().axis, dtype=float).reshape(3)
                 axis = axis / np.linalg.norm(axis)
             else:
                 raise RobotModelError(

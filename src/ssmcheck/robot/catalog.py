@@ -33,7 +33,9 @@ NAMED_ROBOTS: dict[str, NamedRobot] = {
             "panda_hand_tcp",
             "Franka Emika Panda, 7 DoF (fingers locked)",
         ),
-        NamedRobot("ur5", "robots/ur_description/urdf/ur5_robot.urdf", "tool0", "Universal Robots UR5"),
+        NamedRobot(
+            "ur5", "robots/ur_description/urdf/ur5_robot.urdf", "tool0", "Universal Robots UR5"
+        ),
         NamedRobot(
             "ur10", "robots/ur_description/urdf/ur10_robot.urdf", "tool0", "Universal Robots UR10"
         ),
@@ -46,9 +48,7 @@ NAMED_ROBOTS: dict[str, NamedRobot] = {
             "j2s6s200_end_effector",
             "Kinova Jaco2 j2s6s200, 6 DoF (fingers locked)",
         ),
-        NamedRobot(
-            "xarm7", "robots/xarm_description/urdf/xarm7.urdf", "link7", "UFactory xArm 7"
-        ),
+        NamedRobot("xarm7", "robots/xarm_description/urdf/xarm7.urdf", "link7", "UFactory xArm 7"),
     )
 }
 

@@ -195,13 +195,15 @@ def _base_pose_matrix(base_pose: np.ndarray | None) -> np.ndarray:
     rotation = matrix[:3, :3]
     if not np.allclose(rotation @ rotation.T, np.eye(3), atol=1e-9) or np.linalg.det(rotation) < 0:
         raise RobotModelError(
-            "base pose rotation is not a proper rotation", field="base_pose", fix="orthonormalise it"
+            "base pose rotation is not a proper rotation",
+            field="base_pose",
+            fix="orthonormalise it",
         )
     return matrix
 
 
 def _apply_base_pose(model: pin.Model, geometry: pin.GeometryModel, T_cell_base: pin.SE3) -> None:
-    """Re-root the model in the cell frame: prepend ``T_cell_base`` to everything on the universe."""
+    """Re-root the model in the cell frame: prepend ``T_cell_base`` to all that hangs on universe."""
     for joint_id in range(1, model.njoints):
         if model.parents[joint_id] == 0:
             model.jointPlacements[joint_id] = T_cell_base * model.jointPlacements[joint_id]
@@ -239,7 +241,9 @@ def load_robot(
     try:
         full_model = pin.buildModelFromXML(xml)
     except (RuntimeError, ValueError) as error:
-        raise RobotModelError(f"pinocchio cannot build the model: {error}", file=urdf_path) from error
+        raise RobotModelError(
+            f"pinocchio cannot build the model: {error}", file=urdf_path
+        ) from error
     try:
         full_geometry = pin.buildGeomFromUrdfString(
             full_model, xml, pin.GeometryType.COLLISION, package_dirs=_package_dirs(urdf_path)

@@ -1,0 +1,100 @@
+"""``ssmcheck simulate``: one closed-loop run written to a Parquet run file."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from ssmcheck.errors import UsageError
+
+
+def simulate_command(
+    robot: Annotated[str, typer.Option("--robot", help="Robot name (panda, ur10, ...) or URDF.")],
+    trajectory: Annotated[Path, typer.Option("--trajectory", help="Task trajectory YAML.")],
+    human: Annotated[Path, typer.Option("--human", help="Human trace (canonical CSV or Vicon).")],
+    output: Annotated[Path, typer.Option("-o", "--output", help="Run file to write (.parquet).")],
+    cell: Annotated[Path | None, typer.Option("--cell", help="Cell parameters YAML.")] = None,
+    controller: Annotated[
+        str, typer.Option("--controller", help="mpc | scaling | nominal")
+    ] = "mpc",
+    horizon: Annotated[int | None, typer.Option("--horizon", help="NMPC horizon N.")] = None,
+    solver: Annotated[str | None, typer.Option("--solver", help="rti | ipopt")] = None,
+    planned_csv: Annotated[
+        Path | None, typer.Option("--planned-csv", help="Also write t, q, u as CSV.")
+    ] = None,
+    force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output.")] = False,
+) -> None:
+    """Run the NMPC (or the baseline) closed loop against recorded human motion."""
+    import dataclasses
+
+    from ssmcheck.cell import load_cell
+    from ssmcheck.control.nmpc import MpcSettings
+    from ssmcheck.sim.simulate import CONTROLLERS, SimulationRequest, simulate
+
+    if controller not in CONTROLLERS:
+        raise UsageError(
+            f"unknown controller {controller!r}",
+            field="--controller",
+            fix=f"use one of {', '.join(CONTROLLERS)}",
+        )
+    protected = {p.resolve() for p in (trajectory, human) if p.exists()}
+    if cell is not None and cell.exists():
+        protected.add(cell.resolve())
+    for target, option in ((output, "--output"), (planned_csv, "--planned-csv")):
+        if target is None:
+            continue
+        if target.resolve() in protected:
+            raise UsageError("refusing to overwrite an input file", file=target, field=option)
+        if target.exists() and not force:
+            raise UsageError(
+                "output exists", file=target, field=option, fix="pass --force to overwrite"
+            )
+    settings = MpcSettings()
+    changes = {}
+    if horizon is not None:
+        changes["horizon"] = horizon
+    if solver is not None:
+        changes["solver"] = solver
+    if changes:
+        settings = dataclasses.replace(settings, **changes)
+    request = SimulationRequest(
+        robot=robot,
+        trajectory=trajectory,
+        human=human,
+        cell=load_cell(cell),
+        controller=controller,  # type: ignore[arg-type]
+        mpc=settings,
+        scenario=f"{trajectory.stem}+{human.stem}",
+    )
+    console = Console(stderr=True)
+    with Progress(
+        TextColumn("[bold]simulate[/] {task.description}"),
+        BarColumn(),
+        TextColumn("s = {task.completed:.3f} m"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+    ) as progress:
+        task = progress.add_task(controller, total=None)
+
+        def on_step(s: float) -> None:
+            progress.update(task, completed=s)
+
+        outcome = simulate(request, output, planned_csv=planned_csv, on_step=on_step)
+    table = outcome.table
+    meta = outcome.metadata
+    duration = float(table["t"].iloc[-1])
+    typer.echo(
+        f"{meta.status}: {len(table)} samples, execution {duration:.2f} s "
+        f"(nominal {meta.nominal_duration:.2f} s), min alpha {table['alpha'].iloc[:-1].min():.3f}"
+        f" -> {output}"
+    )
+
+
+def register(app: typer.Typer) -> None:
+    """Attach ``simulate`` to the root app."""
+    app.command("simulate")(simulate_command)

@@ -1,0 +1,68 @@
+"""``ssmcheck verify RUN.parquet``: check every sample of a run against its original inputs.
+
+Exit codes (SPEC §8): 0 PASS, 1 FAIL or INCOMPLETE, 2 unusable run or input (one-line error
+on stderr; a run with zero samples is never a PASS), 3 internal error.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+
+def register(app: typer.Typer) -> None:
+    """Attach the top-level ``verify`` command to the main app."""
+    app.command("verify")(verify)
+
+
+def verify(
+    run: Annotated[Path, typer.Argument(help="Run file (Parquet) written by `ssmcheck simulate`.")],
+    allow_changed_inputs: Annotated[
+        bool,
+        typer.Option(
+            "--allow-changed-inputs",
+            help="Verify even when an input file's SHA-256 differs from the one the run "
+            "recorded (reported as a warning).",
+        ),
+    ] = False,
+    report: Annotated[
+        list[str] | None,
+        typer.Option(
+            "--report",
+            metavar="FORMAT:PATH",
+            help="Also write a report (json, markdown, junit, html); repeatable. Written "
+            "whatever the verdict.",
+        ),
+    ] = None,
+    as_json: Annotated[
+        bool, typer.Option("--json", help="Print the JSON report on stdout instead of tables.")
+    ] = False,
+) -> None:
+    """Independently verify a run: eq. (6) on every capsule pair, path, limits, log."""
+    from rich.console import Console
+
+    from ssmcheck.errors import SsmcheckError
+    from ssmcheck.report import exit_code_for, parse_report_spec, print_summary, render_json
+    from ssmcheck.report import write_reports
+    from ssmcheck.verify import error_result, verify_run
+
+    specs = list(report or [])
+    for spec in specs:
+        parse_report_spec(spec)  # a malformed --report is a usage error before any work
+    try:
+        result = verify_run(run, allow_changed_inputs=allow_changed_inputs)
+    except SsmcheckError as error:
+        if specs:
+            write_reports([error_result(run, error)], specs)
+        raise
+    if specs:
+        write_reports([result], specs)
+    if as_json:
+        typer.echo(render_json([result]), nl=False)
+    else:
+        print_summary([result], Console())
+    # SystemExit, not typer.Exit: under ``app(standalone_mode=False)`` (``ssmcheck.cli.main``)
+    # click turns typer.Exit into a return value, which would lose the code.
+    raise SystemExit(exit_code_for([result]))

@@ -1,0 +1,383 @@
+"""``verify_run``: check every sample of a run against the original inputs (SPEC §7).
+
+The verifier trusts nothing the simulator computed. It reloads the inputs
+(:mod:`.inputs`), recomputes kinematics with pinocchio (:mod:`.kinematics`), robot and human
+capsules, closest points with its own segment routine (:mod:`.segments`), and checks at every
+sample eq. (6) on every robot capsule x human capsule pair (:mod:`.ssm_check`), the path, the
+progress, the joint limits, the consistency of the log and "human unknown => robot stopped"
+(:mod:`.checks`). Logged ``d``, ``v_max`` and ``v_rh`` columns are never read.
+
+Verdict: FAIL when any check found a violation; otherwise INCOMPLETE when the run's status is
+not ``complete`` or the final ``s`` is short of ``s_max`` by more than 1e-9 m; otherwise PASS.
+A run that cannot be verified (unreadable, zero samples, inputs missing or changed, another
+robot) raises :class:`~ssmcheck.errors.RunFileError` (or the input's own
+:class:`~ssmcheck.errors.InputError`); :func:`error_result` turns such an error into an ERROR
+result for reports.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from ssmcheck.errors import RunFileError, SsmcheckError
+from ssmcheck.sim.run_file import Run, read_run, required_columns
+from ssmcheck.verify import checks as C
+from ssmcheck.verify.inputs import VerifierInputs, load_inputs
+from ssmcheck.verify.kinematics import run_kinematics
+from ssmcheck.verify.result import (
+    CHECKS,
+    CheckOutcome,
+    Series,
+    Summary,
+    Verdict,
+    VerificationResult,
+    Violation,
+)
+from ssmcheck.verify.ssm_check import RobotCapsules, SsmEvaluation, evaluate_ssm
+
+__all__ = ["COMPLETE_TOL", "MAX_LISTED", "error_result", "verify_loaded", "verify_run"]
+
+COMPLETE_TOL = 1e-9  # [m] final s within this of s_max counts as complete
+MAX_LISTED = 10_000  # violations listed per check (all are counted; the worst is always listed)
+
+
+def verify_run(path: str | Path, *, allow_changed_inputs: bool = False) -> VerificationResult:
+    """Verify a run file against the inputs it names.
+
+    Args:
+        path: the run (Parquet) written by ``ssmcheck simulate``.
+        allow_changed_inputs: accept input files whose SHA-256 differs from the recorded one
+            (reported in ``messages``) instead of refusing them.
+
+    Returns:
+        The verification result (PASS, FAIL or INCOMPLETE).
+
+    Raises:
+        RunFileError: the run is unreadable, has zero samples, names inputs that are missing
+            or changed, is of another robot, or logged other capsules.
+        InputError: an input file is itself invalid.
+    """
+    run = read_run(Path(path))
+    if len(run.table) == 0:
+        raise RunFileError(
+            "the run has zero samples; nothing can be verified",
+            file=path,
+            fix="re-create it with `ssmcheck simulate`",
+        )
+    inputs = load_inputs(run, allow_changed_inputs=allow_changed_inputs)
+    return verify_loaded(inputs)
+
+
+def error_result(path: str | Path, error: SsmcheckError, scenario: str = "") -> VerificationResult:
+    """An ERROR result for a run that could not be verified (for reports)."""
+    return VerificationResult(
+        run_path=str(path),
+        scenario=scenario or Path(path).stem,
+        controller="",
+        verdict=Verdict.ERROR,
+        checks=(),
+        violations=(),
+        summary=None,
+        messages=(str(error),),
+    )
+
+
+def _column(run: Run, name: str) -> np.ndarray:
+    try:
+        return run.table[name].to_numpy(dtype=float, na_value=np.nan)
+    except (TypeError, ValueError) as error:
+        raise RunFileError(
+            f"column {name} is not numeric ({type(error).__name__})",
+            file=run.source,
+            field=name,
+            fix="the file is not a valid ssmcheck run",
+        ) from error
+
+
+def _nonfinite_cells(run: Run, numeric: dict[str, np.ndarray]) -> list[tuple[int, str]]:
+    cells = []
+    for name, values in numeric.items():
+        for k in np.flatnonzero(~np.isfinite(values)):
+            cells.append((int(k), name))
+    status = run.table["solver_status"]
+    for k in np.flatnonzero(status.isna().to_numpy()):
+        cells.append((int(k), "solver_status"))
+    return sorted(cells)
+
+
+def _robot_capsules(inputs: VerifierInputs) -> tuple[RobotCapsules, tuple[int, ...]]:
+    capsules = inputs.robot.capsules
+    joint_ids = tuple(sorted({c.joint_id for c in capsules}))
+    index = {j: i for i, j in enumerate(joint_ids)}
+    arrays = RobotCapsules(
+        labels=inputs.capsule_labels,
+        joint_index=np.array([index[c.joint_id] for c in capsules], dtype=int),
+        p0=np.array([c.p0 for c in capsules], dtype=float).reshape(-1, 3),
+        p1=np.array([c.p1 for c in capsules], dtype=float).reshape(-1, 3),
+        radius=np.array([c.radius for c in capsules], dtype=float),
+    )
+    return arrays, joint_ids
+
+
+def _ssm_finding(
+    ev: SsmEvaluation, t: np.ndarray, labels: tuple[str, ...], segments: tuple[str, ...], tol_v
+) -> C.Finding:
+    k, i, j = ev.violations.T if ev.violations.size else (np.zeros(0, dtype=int),) * 3
+    v_rh, v_max, d, v_h = ev.violation_values.T if ev.violation_values.size else (np.zeros(0),) * 4
+    margins = ev.margin[ev.checked]
+    return C.Finding(
+        name="ssm",
+        unit="m/s",
+        samples_checked=int(np.count_nonzero(ev.checked)),
+        worst_margin=float(np.nanmin(margins)) if np.isfinite(margins).any() else float("nan"),
+        k=k,
+        value=v_rh,
+        bound=v_max + tol_v,
+        link=tuple(labels[x] for x in i),
+        human=tuple(segments[x] for x in j),
+        detail=tuple(
+            f"d = {a:.4g} m, v_h = {b:.4g} m/s, v_max = {c:.4g} m/s, v_rh = {e:.4g} m/s"
+            for a, b, c, e in zip(d, v_h, v_max, v_rh, strict=True)
+        ),
+    )
+
+
+def _outcome(f: C.Finding, t: np.ndarray) -> tuple[CheckOutcome, list[Violation], int]:
+    """CheckOutcome of a finding, its listed violations and how many were not listed."""
+    n = int(f.k.size)
+    margins = f.bound - f.value
+    violations = [
+        Violation(
+            check=f.name,
+            t=float(t[f.k[x]]),
+            value=float(f.value[x]),
+            bound=float(f.bound[x]),
+            margin=float(margins[x]),
+            link=f.link[x],
+            human_segment=f.human[x],
+            detail=f.detail[x],
+        )
+        for x in range(n)
+    ]
+    worst = None
+    if n:
+        order = np.where(np.isnan(margins), -np.inf, margins)
+        worst = violations[int(np.argmin(order))]
+    listed = violations[:MAX_LISTED]
+    if worst is not None and worst not in listed:
+        listed.append(worst)
+    outcome = CheckOutcome(
+        name=f.name,
+        samples_checked=f.samples_checked,
+        violations=n,
+        worst_margin=(
+            float(worst.margin) if worst is not None else float(f.worst_margin)
+        ),
+        worst=worst,
+        unit=f.unit,
+    )
+    return outcome, listed, n - len(listed)
+
+
+def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
+    """Verify a run whose inputs are already loaded and checked (see :func:`verify_run`)."""
+    run, meta, robot = inputs.run, inputs.run.metadata, inputs.robot
+    path_model = inputs.trajectory.path
+    timing = inputs.trajectory.timing
+    s_max = float(path_model.length)
+    dt = float(meta.dt)
+    joints = tuple(meta.joint_names)
+
+    t = _column(run, "t")
+    s = _column(run, "s")
+    alpha = _column(run, "alpha")
+    q = np.column_stack([_column(run, f"q.{j}") for j in joints])
+    u = np.column_stack([_column(run, f"u.{j}") for j in joints])
+    numeric = {c: _column(run, c) for c in required_columns(list(joints)) if c != "solver_status"}
+    nonfinite = _nonfinite_cells(run, numeric)
+    finite = (
+        np.isfinite(t)
+        & np.isfinite(s)
+        & np.isfinite(alpha)
+        & np.all(np.isfinite(q), axis=1)
+        & np.all(np.isfinite(u), axis=1)
+    )
+    K = t.size
+
+    capsules, joint_ids = _robot_capsules(inputs)
+    kin = run_kinematics(robot.model, robot.task_frame_id, q, u, joint_ids)
+
+    # path
+    s_eval = np.clip(np.where(np.isfinite(s), s, 0.0), 0.0, s_max)
+    desired = np.asarray(path_model.position(s_eval), dtype=float)
+    path_error = np.linalg.norm(desired - kin.ee_position, axis=1)
+    path_error[~finite] = np.nan
+    tol_p, tol_o = inputs.tolerances["tol_p"], inputs.tolerances["tol_o"]
+    findings = [
+        C.upper_bound_check(
+            "path_position", "m", path_error, tol_p, finite, "|x_des(s) - FK(q)| = {value:.4g} m"
+        )
+    ]
+    if path_model.kind == "pose":
+        R_des = np.asarray(path_model.orientation(s_eval), dtype=float)
+        angle = C.rotation_angle(R_des, kin.ee_rotation)
+        findings.append(
+            C.upper_bound_check(
+                "path_orientation",
+                "rad",
+                angle,
+                tol_o,
+                finite,
+                "angle(R_des(s)^T R(q)) = {value:.4g} rad",
+            )
+        )
+    curve = np.full(K, np.nan)
+    if finite.any():
+        curve[finite] = path_model.distance_to_curve(kin.ee_position[finite])
+    findings.append(
+        C.upper_bound_check(
+            "path_curve_distance",
+            "m",
+            curve,
+            tol_p,
+            finite,
+            "distance of the EE to the path curve = {value:.4g} m",
+        )
+    )
+
+    # human
+    t_eval = np.where(np.isfinite(t), t, np.nanmin(t) if np.isfinite(t).any() else 0.0)
+    human = inputs.human.sample(t_eval, inputs.policy)
+    known = np.asarray(human.known, dtype=bool) & finite
+    ev = evaluate_ssm(
+        kin,
+        capsules,
+        human.p0,
+        human.p1,
+        human.radius,
+        human.v0,
+        human.v1,
+        known,
+        inputs.params,
+    )
+    segments = tuple(inputs.human.segments)
+    findings.append(
+        _ssm_finding(ev, t, capsules.labels, segments, inputs.params.tol_v)
+    )
+    findings.append(C.human_unknown_stopped(u, alpha, np.asarray(human.known, bool), finite))
+
+    # progress, limits, log
+    findings.append(C.s_monotonic(s, s_max, finite))
+    findings.append(C.joint_position_limits(q, robot.q_min, robot.q_max, finite, robot.joint_names))
+    findings.append(C.joint_velocity_limits(u, robot.qdot_max, finite, robot.joint_names))
+    sdot_hat = np.asarray(timing.sdot_hat(s_eval), dtype=float)
+    with np.errstate(invalid="ignore"):
+        s_next = np.column_stack(
+            [
+                np.where(finite, timing.advance(s_eval, np.where(finite, alpha, 0.0), dt), np.nan),
+                np.minimum(s_max, s + dt * alpha * sdot_hat),
+            ]
+        )
+    findings.append(C.log_consistency(t, s, alpha, q, u, s_next, dt, nonfinite, joints))
+
+    order = {name: i for i, name in enumerate(CHECKS)}
+    findings.sort(key=lambda f: order[f.name])
+    outcomes, violations, messages = [], [], list(inputs.messages)
+    for f in findings:
+        outcome, listed, hidden = _outcome(f, t)
+        outcomes.append(outcome)
+        violations.extend(listed)
+        if hidden:
+            messages.append(
+                f"{f.name}: {outcome.violations} violations, the first {MAX_LISTED} in time "
+                "and the worst are listed"
+            )
+    violations.sort(key=lambda v: (v.t, order[v.check]))
+    if ev.forms_disagree:
+        messages.append(
+            f"internal cross-check: eq. (6) and its forward form disagreed on {ev.forms_disagree} "
+            "pair(s); the pair counts as violated when either form says so"
+        )
+    unknown_time = float(np.count_nonzero(~np.asarray(human.known, bool) & finite)) * dt
+    if unknown_time > 0:
+        messages.append(f"human unknown (tracking gap) for {unknown_time:.3g} s of the run")
+
+    final_s = s[-1]
+    complete = meta.status == "complete" and np.isfinite(final_s) and final_s >= s_max - COMPLETE_TOL
+    if any(o.violations for o in outcomes):
+        verdict = Verdict.FAIL
+    elif not complete:
+        verdict = Verdict.INCOMPLETE
+        messages.append(
+            f"task not finished: status {meta.status!r}, final s = {final_s:.6g} m of "
+            f"s_max = {s_max:.6g} m"
+        )
+    else:
+        verdict = Verdict.PASS
+
+    summary = _summary(t, s, alpha, u, finite, ev, path_error, s_max, dt, timing)
+    series = _series(t, s, alpha, kin, desired, path_error, ev, capsules, human, segments)
+    return VerificationResult(
+        run_path=str(run.source) if run.source is not None else "",
+        scenario=meta.scenario or (run.source.stem if run.source is not None else ""),
+        controller=meta.controller,
+        verdict=verdict,
+        checks=tuple(outcomes),
+        violations=tuple(violations),
+        summary=summary,
+        series=series,
+        messages=tuple(messages),
+        inputs=dict(inputs.files),
+        tolerances=dict(inputs.tolerances),
+    )
+
+
+def _summary(t, s, alpha, u, finite, ev, path_error, s_max, dt, timing) -> Summary:
+    K = t.size
+    done = np.flatnonzero(finite & (s >= s_max - COMPLETE_TOL))
+    k_done = int(done[0]) if done.size else K - 1
+    execution_time = float(t[k_done] - t[0])
+    active = np.arange(K) < k_done  # commands held before completion
+    stopped = np.max(np.abs(u), axis=1) <= C.STOP_TOL if u.shape[1] else np.ones(K, bool)
+    dist = ev.distance[ev.checked]
+    margins = ev.margin[ev.checked]
+    errors = path_error[finite]
+    return Summary(
+        samples=int(K),
+        min_separation=float(np.nanmin(dist)) if np.isfinite(dist).any() else float("nan"),
+        worst_ssm_margin=float(np.nanmin(margins)) if np.isfinite(margins).any() else float("nan"),
+        worst_path_error=float(np.max(errors)) if errors.size else float("nan"),
+        execution_time=execution_time,
+        nominal_duration=float(timing.nominal_duration),
+        time_scaled=float(np.count_nonzero(active & finite & (alpha < 1.0 - C.ALPHA_TOL)) * dt),
+        time_stopped=float(np.count_nonzero(active & finite & stopped) * dt),
+    )
+
+
+def _series(t, s, alpha, kin, desired, path_error, ev, capsules, human, segments) -> Series:
+    k = ev.closest_sample
+    snapshot: dict = {}
+    if k >= 0:
+        snapshot = {
+            "snapshot_t": float(t[k]),
+            "robot_segments": ev.robot_segments[k].copy(),
+            "robot_radii": capsules.radius.copy(),
+            "human_segments": np.stack([human.p0[k], human.p1[k]], axis=1),
+            "human_radii": np.array(human.radius[k], dtype=float),
+            "human_labels": segments,
+        }
+    return Series(
+        t=t,
+        capsule_labels=capsules.labels,
+        distance=ev.distance,
+        v_max=ev.v_max,
+        v_rh=ev.v_rh,
+        alpha=alpha,
+        s=s,
+        ee_position=kin.ee_position,
+        desired_position=desired,
+        path_error=path_error,
+        **snapshot,
+    )

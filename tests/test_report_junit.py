@@ -1,0 +1,125 @@
+"""Tests of ssmcheck.report.junit: one test case per scenario × check."""
+
+from __future__ import annotations
+
+import dataclasses
+import xml.etree.ElementTree as ET
+
+from report_cases import (
+    ERROR_MESSAGE,
+    error_result,
+    fail_result,
+    incomplete_result,
+    pass_result,
+    zero_sample_result,
+)
+
+from ssmcheck.report.junit import render_junit
+from ssmcheck.verify.result import CHECKS
+
+
+def _parse(results) -> ET.Element:
+    text = render_junit(results, title="nightly")
+    assert text.startswith('<?xml version="1.0" encoding="UTF-8"?>')
+    return ET.fromstring(text.encode("utf-8"))
+
+
+def _cases(root: ET.Element, scenario: str) -> dict[str, ET.Element]:
+    return {c.get("name"): c for c in root.iter("testcase") if c.get("classname") == scenario}
+
+
+def test_pass_and_fail_count_scenarios_times_checks():
+    """2 scenarios × 9 checks = 18 test cases; the 2 violated checks are the only failures."""
+    root = _parse([pass_result(), fail_result()])
+    assert root.tag == "testsuites" and root.get("name") == "nightly"
+    cases = list(root.iter("testcase"))
+    assert len(cases) == 2 * len(CHECKS)
+    assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("18", "2", "0")
+    assert [s.get("name") for s in root.iter("testsuite")] == ["reel_pass", "reel_fast_human"]
+    failed = {(c.get("classname"), c.get("name")) for c in cases if c.find("failure") is not None}
+    assert failed == {("reel_fast_human", "ssm"), ("reel_fast_human", "joint_velocity_limits")}
+    assert not any(c.find("error") is not None for c in cases)
+
+
+def test_failure_message_carries_the_worst_violation():
+    """The ssm failure's message names t 1.25 s, panda_link4, forearm_right and margin -0.12."""
+    root = _parse([fail_result()])
+    failure = _cases(root, "reel_fast_human")["ssm"].find("failure")
+    message = failure.get("message")
+    for part in ("t = 1.25 s", "panda_link4", "forearm_right", "value 0.42 m/s", "-0.12 m/s"):
+        assert part in message
+    assert failure.get("type") == "ssm"
+    assert failure.text.startswith("3 violation(s); worst: ")
+    assert len(failure.text.splitlines()) == 4  # headline + every violation of the check
+
+
+def test_error_verdict_gives_an_error_per_check():
+    """An ERROR run without checks gets one <error> per known check, with the reason."""
+    root = _parse([error_result()])
+    cases = _cases(root, "reel_broken")
+    assert list(cases) == list(CHECKS)
+    for case in cases.values():
+        error = case.find("error")
+        assert error is not None and case.find("failure") is None
+        assert error.get("message") == ERROR_MESSAGE
+    assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("9", "0", "9")
+    assert root.find("testsuite/system-out").text == ERROR_MESSAGE
+
+
+def test_zero_sample_check_is_an_error_not_a_pass():
+    """A check that examined zero samples is an <error>; the reported ERROR marks all checks."""
+    root = _parse([zero_sample_result()])
+    cases = _cases(root, "reel_no_orientation")
+    error = cases["path_orientation"].find("error")
+    assert error is not None
+    assert "path_orientation examined zero samples" in error.get("message")
+    assert all(c.find("error") is not None for c in cases.values())
+
+
+def test_zero_sample_check_in_failed_run_is_no_samples_error():
+    """In a FAIL run, a zero-sample check is an error of type no-samples, not a pass."""
+    r = fail_result()
+    checks = tuple(
+        dataclasses.replace(c, samples_checked=0) if c.name == "path_orientation" else c
+        for c in r.checks
+    )
+    root = _parse([dataclasses.replace(r, checks=checks)])
+    cases = _cases(root, "reel_fast_human")
+    error = cases["path_orientation"].find("error")
+    assert error.get("type") == "no-samples"
+    assert (
+        error.get("message") == "path_orientation: examined zero samples, so nothing was verified"
+    )
+    assert (root.get("failures"), root.get("errors")) == ("2", "1")
+
+
+def test_incomplete_adds_a_failed_task_complete_case():
+    """INCOMPLETE passes every check but fails an extra task_complete test case."""
+    root = _parse([incomplete_result()])
+    cases = _cases(root, "reel_blocked")
+    assert len(cases) == len(CHECKS) + 1
+    assert cases["task_complete"].find("failure").get("type") == "incomplete"
+    assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("10", "1", "0")
+
+
+def test_suite_counts_match_elements_and_time_is_execution_time():
+    """Every <testsuite>'s counters equal its children; time is the run's execution time."""
+    results = [pass_result(), fail_result(), incomplete_result(), error_result()]
+    for suite in _parse(results).iter("testsuite"):
+        cases = suite.findall("testcase")
+        assert int(suite.get("tests")) == len(cases)
+        assert int(suite.get("failures")) == sum(c.find("failure") is not None for c in cases)
+        assert int(suite.get("errors")) == sum(c.find("error") is not None for c in cases)
+    suite = _parse([pass_result()]).find("testsuite")
+    assert suite.get("time") == "11.500"
+
+
+def test_control_characters_and_markup_stay_well_formed():
+    """Messages with control bytes, quotes and angle brackets still give well-formed XML."""
+    r = dataclasses.replace(
+        error_result(), scenario='a<b>&"c"', messages=("bad byte \x00\x1b here <x>",)
+    )
+    root = _parse([r])
+    assert root.find("testsuite").get("name") == 'a<b>&"c"'
+    message = root.find("testsuite/testcase/error").get("message")
+    assert message == "bad byte \ufffd\ufffd here <x>"

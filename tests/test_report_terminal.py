@@ -1,0 +1,97 @@
+"""Tests of ssmcheck.report.terminal: the rich summary (present and absent text)."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from report_cases import (
+    ERROR_MESSAGE,
+    error_result,
+    fail_result,
+    incomplete_result,
+    pass_result,
+    truncated_result,
+    zero_sample_result,
+)
+from rich.console import Console
+
+from ssmcheck.report.terminal import print_summary
+
+
+def _text(results, **console_kwargs) -> str:
+    console = Console(record=True, width=120, **console_kwargs)
+    print_summary(results, console)
+    return console.export_text(styles=bool(console_kwargs))
+
+
+def test_passing_run_shows_checks_and_figures_but_no_violations():
+    """A PASS run shows its checks, figures and overall PASS; no violation table or FAIL."""
+    text = _text([pass_result()])
+    assert "reel_pass  PASS  (nmpc)" in text
+    assert "ssm" in text and "log_consistency" in text
+    assert "min separation 0.4321 m" in text
+    assert "worst path error 0.21 mm" in text
+    assert "execution 11.5 s vs nominal 10 s (x1.15)" in text
+    assert "alpha < 1 for 3.25 s" in text and "stopped 0.75 s" in text
+    assert "overall: PASS  (1 scenario(s))" in text
+    assert "worst violation" not in text
+    assert "FAIL" not in text and "NO SAMPLES" not in text
+
+
+def test_failing_run_shows_the_worst_violation_row():
+    """The worst SSM violation appears with time, link, human segment, value, bound, margin."""
+    text = _text([pass_result(), fail_result()])
+    assert "worst violation per check" in text
+    row = next(line for line in text.splitlines() if "forearm_right" in line)
+    for part in ("1.25", "ssm", "panda_link4", "0.42 m/s", "0.3 m/s", "-0.12 m/s", "3"):
+        assert part in row
+    assert "4 violation(s) in total (all listed in the JSON report)." in text
+    assert "overall: FAIL  (2 scenario(s))" in text
+    # the second, non-worst SSM violation (t = 1.2 s) is not in the summary
+    assert "-0.05" not in text
+
+
+def test_units_in_headers_are_not_eaten_as_markup():
+    """Header units such as [m] and [m/s] are printed literally."""
+    text = _text([pass_result(), fail_result()])
+    assert "min sep. [m]" in text and "SSM margin [m/s]" in text and "t [s]" in text
+
+
+def test_error_incomplete_and_zero_samples():
+    """ERROR shows its reason and no check table; zero samples shows NO SAMPLES; INCOMPLETE."""
+    text = _text([incomplete_result(), error_result(), zero_sample_result()])
+    assert ERROR_MESSAGE in text
+    assert "no summary figures: nothing was verified" in text
+    assert "the task did not reach the end of the path" in text
+    assert "NO SAMPLES" in text
+    assert "path_orientation examined zero samples" in text
+    assert "overall: ERROR  (3 scenario(s))" in text
+    error_section = text.split("reel_broken")[1].split("reel_no_orientation")[0]
+    assert "checks" not in error_section
+
+
+def test_verdicts_are_coloured():
+    """On a colour terminal PASS is green and FAIL red (bold)."""
+    styled = _text([pass_result(), fail_result()], force_terminal=True, color_system="standard")
+    assert "\x1b[1;32mPASS\x1b[0m" in styled
+    assert "\x1b[1;31mFAIL\x1b[0m" in styled
+
+
+def test_brackets_in_names_are_literal():
+    """A scenario called 'run [bold]x' prints as written (no rich markup)."""
+    r = dataclasses.replace(pass_result(), scenario="run [bold]x", run_path="runs/[a].parquet")
+    text = _text([r])
+    assert "run [bold]x" in text and "runs/[a].parquet" in text
+
+
+def test_no_results():
+    """An empty invocation reports overall ERROR."""
+    assert "overall: ERROR  (no scenario verified)" in _text([])
+
+
+def test_counted_but_unlisted_violations_are_reported():
+    """When the verifier counted more violations than it listed, the summary says so."""
+    text = _text([truncated_result()])
+    assert "6 violation(s) in total (4 listed in the JSON report)." in text
+    row = next(line for line in text.splitlines() if line.startswith("│ reel_many"))
+    assert "│          6 │" in row

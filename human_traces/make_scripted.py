@@ -22,7 +22,9 @@ ARM_RADII = {"upper_arm": 0.06, "forearm": 0.05, "hand": 0.05}  # [m]
 
 def arm_trace(keyframes: list[tuple[float, np.ndarray, np.ndarray, np.ndarray]], end: float):
     """Arm capsules from keyframes ``(t, shoulder, elbow, hand)``, linear in between."""
-    t = np.round(np.arange(0.0, end + 1e-9, 1.0 / RATE), 10)
+    # The recording starts 1 s before the task so the first measurements (delayed by the
+    # sensor latency) exist at t = 0.
+    t = np.round(np.arange(-1.0, end + 1e-9, 1.0 / RATE), 10)
     key_t = np.array([k[0] for k in keyframes])
     joints = np.array([np.stack(k[1:]) for k in keyframes])  # (F, 3 joints, 3)
     flat = joints.reshape(len(keyframes), -1)
@@ -47,7 +49,7 @@ def _unit(v: np.ndarray) -> np.ndarray:
 
 def nobody() -> HumanTrace:
     """Experiment 1: nobody in the cell."""
-    t = np.arange(0.0, 30.0 + 1e-9, 1.0)
+    t = np.arange(-1.0, 30.0 + 1e-9, 1.0)
     return HumanTrace(
         t=t,
         segments=(),
@@ -65,7 +67,7 @@ def elbow() -> HumanTrace:
         np.array([0.12, 0.45, 0.85]),
         np.array([0.14, 0.24, 0.70]),
     )
-    keys = [(0.0, *far), (0.8, *far), (1.8, *near), (7.0, *near), (8.0, *far), (30.0, *far)]
+    keys = [(-1.0, *far), (0.8, *far), (1.8, *near), (7.0, *near), (8.0, *far), (30.0, *far)]
     return arm_trace(keys, 30.0)
 
 
@@ -77,7 +79,7 @@ def end_effector() -> HumanTrace:
         np.array([0.62, 0.30, 0.55]),
         np.array([0.62, 0.12, 0.42]),
     )
-    keys = [(0.0, *far), (1.0, *far), (2.0, *near), (5.0, *near), (6.0, *far), (30.0, *far)]
+    keys = [(-1.0, *far), (1.0, *far), (2.0, *near), (5.0, *near), (6.0, *far), (30.0, *far)]
     return arm_trace(keys, 30.0)
 
 

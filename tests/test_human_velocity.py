@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.testing import assert_allclose
 
-from ssmcheck.human.velocity import backward_velocity, frame_velocities, local_slope
+from ssmcheck.human.velocity import backward_velocities, frame_velocities, local_slope
 
 
 def _line(t: np.ndarray, p0: np.ndarray, v: np.ndarray) -> np.ndarray:
@@ -69,21 +69,25 @@ def test_backward_velocity_ignores_the_future() -> None:
     t = np.arange(50) * 0.01
     x = rng.normal(size=(50, 2, 3))
     tracked = np.ones((50, 2), dtype=bool)
-    frame = np.array([20, 30])
-    before = backward_velocity(t, x, tracked, frame)
+    before = backward_velocities(t, x, tracked)
     y = x.copy()
-    y[21:, 0] = 99.0
-    y[31:, 1] = -99.0
-    assert_allclose(backward_velocity(t, y, tracked, frame), before, rtol=0, atol=0)
+    y[21:] = 99.0
+    after = backward_velocities(t, y, tracked)
+    assert_allclose(after[:21], before[:21], rtol=0, atol=0)
+    assert not np.allclose(after[21:], before[21:])
 
 
-def test_backward_velocity_of_line_exact_and_first_frame_nan() -> None:
-    """Backward slope of a line is exact; at the first frame there is no velocity (NaN)."""
-    t = np.arange(10) * 0.01
+def test_backward_velocity_of_line_exact_first_frame_nan_and_gap() -> None:
+    """Backward slope of a line is exact; the first frame has no velocity (NaN); the first
+    frame after a gap uses the backward difference across the gap."""
+    t = np.arange(20) * 0.01
     x = _line(t, np.zeros(3), np.array([0.5, 0.25, -2.0]))
-    tr = np.ones((10, 1), dtype=bool)
-    assert_allclose(backward_velocity(t, x, tr, np.array([6]))[0], [0.5, 0.25, -2.0], atol=1e-12)
-    assert np.isnan(backward_velocity(t, x, tr, np.array([0]))).all()
+    tr = np.ones((20, 1), dtype=bool)
+    tr[5:13, 0] = False
+    vel = backward_velocities(t, x, tr)
+    assert np.isnan(vel[0]).all() and np.isnan(vel[5:13]).all()
+    for f in (1, 4, 13, 19):
+        assert_allclose(vel[f, 0], [0.5, 0.25, -2.0], atol=1e-12, err_msg=f"frame {f}")
 
 
 def test_local_slope_window_bounds() -> None:

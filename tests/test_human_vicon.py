@@ -247,3 +247,25 @@ def test_no_bom_reads_the_same(tmp_path) -> None:
     plain.write_bytes(HANDOVER.read_bytes()[3:])
     a, b = read_vicon_objects(plain), real_export(HANDOVER)
     assert np.array_equal(a.positions, b.positions, equal_nan=True)
+
+
+def test_queries_on_real_gaps() -> None:
+    """Pick-and-place, default policy: unknown strictly inside the hip gap (6.82-7.02 s);
+    at 9.41 s the right hand (lost, seen at 9.40 and 9.42 s) is the mean of the two raw
+    samples, radius 0.06 + 2.0 * 0.02 = 0.10 m; measure() holds the torso until 0.10 s
+    after 6.82 s (radius 0.20 + 2.0 * 0.10 = 0.40 m) and is unknown after."""
+    trace = vicon_to_trace(real_export(PICKPLACE))
+    assert trace.sample([6.82, 6.83, 7.01, 7.02]).known.tolist() == [True, False, False, True]
+    caps = trace.sample([9.41])
+    s = trace.segments.index("right_hand")
+    assert_allclose(caps.radius[0, s], 0.10, atol=1e-9)
+    assert_allclose(caps.radius[0, trace.segments.index("head")], 0.12, atol=0)
+    header, data = raw_rows(PICKPLACE)
+    i = [c.split(":")[-1] for c in header[2] if c].index("right_hand")
+    raw = np.array([[float(c) for c in data[k][5 + 6 * i : 8 + 6 * i]] for k in (940, 942)])
+    mid = raw.mean(axis=0) / 1000.0
+    assert_allclose(caps.p0[0, s], [0.65 - mid[1], mid[0], mid[2]], atol=2e-9)
+    held = trace.measure(6.94, 0.02)
+    assert held.known[0] and held.t[0] == pytest.approx(6.92)
+    assert_allclose(held.radius[0, trace.segments.index("torso")], 0.40, atol=1e-9)
+    assert not trace.measure(6.95, 0.02).known[0]

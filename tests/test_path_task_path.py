@@ -134,7 +134,9 @@ def test_evaluation_is_vectorised_and_clipped(spline_path):
 
 
 def _pose_path() -> tuple[TaskPath, Rotation]:
-    rotations = Rotation.from_euler("xyz", [[180, 0, 0], [170, 10, 20], [160, -5, 60]], degrees=True)
+    rotations = Rotation.from_euler(
+        "xyz", [[180, 0, 0], [170, 10, 20], [160, -5, 60]], degrees=True
+    )
     points = np.array([[0.4, -0.1, 0.3], [0.5, 0.0, 0.35], [0.45, 0.15, 0.3]])
     return TaskPath(kind="pose", waypoints=points, orientations=rotations.as_quat()), rotations
 

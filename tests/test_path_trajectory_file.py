@@ -1,4 +1,4 @@
-"""Tests of trajectory files: the bundled ones and every error path (ssmcheck.path.trajectory_file)."""
+"""Tests of trajectory files: bundled ones and every error path (path.trajectory_file)."""
 
 from __future__ import annotations
 
@@ -68,7 +68,11 @@ def test_reel_insertion_is_the_papers_straight_insertion(panda):
     (0.40, 0, 0.40) to (0.70, 0, 0.40), constant 0.05 m/s -> 6 s, and FK(q0) (pinocchio) on the
     first waypoint to 1e-8 m; start_configuration returns that q0."""
     trajectory = load_trajectory(TRAJECTORIES / "reel_insertion_panda.yaml")
-    assert (trajectory.kind, trajectory.m, trajectory.task_frame) == ("position", 3, "panda_hand_tcp")
+    assert (trajectory.kind, trajectory.m, trajectory.task_frame) == (
+        "position",
+        3,
+        "panda_hand_tcp",
+    )
     assert trajectory.path.length == pytest.approx(0.30, abs=1e-12)
     assert_allclose(trajectory.path.position([0.0, 0.15]), [[0.4, 0, 0.4], [0.55, 0, 0.4]])
     assert trajectory.timing.kind == "constant"
@@ -140,7 +144,11 @@ YAML_ERRORS = {
         "unknown key 'max_speed' (valid keys here: kind, sdot_hat)",
         "timing.max_speed",
     ),
-    "duplicated key": (VALID + "kind: pose\n", "duplicated key 'kind'", "line "),
+    "duplicated key": (
+        VALID + "kind: pose\n",
+        "duplicated key 'kind' (first at line 2)",
+        "line 11, column 1",
+    ),
     "missing task_frame": (
         VALID.replace("task_frame: panda_hand_tcp\n", ""),
         "required field is missing",
@@ -148,8 +156,8 @@ YAML_ERRORS = {
     ),
     "missing timing": (
         VALID.split("timing:")[0],
-        "timing is required for a waypoint path",
-        "(top level)",
+        "required for a waypoint path",
+        "timing",
     ),
     "missing sdot_hat": (
         VALID.replace("  sdot_hat: 0.05\n", ""),
@@ -174,14 +182,12 @@ YAML_ERRORS = {
     "one waypoint": (
         VALID.replace("    - position: [0.70, 0.00, 0.40]\n", ""),
         "need at least 2 waypoints",
-        "path",
+        "path.waypoints",
     ),
     "unnormalised quaternion": (
         VALID.replace("kind: position", "kind: pose")
         .replace("[0.40, 0.00, 0.40]", "[0.40, 0.00, 0.40]\n      orientation: [1, 0, 0, 0]")
-        .replace(
-            "[0.70, 0.00, 0.40]", "[0.70, 0.00, 0.40]\n      orientation: [0.99, 0, 0, 0]"
-        ),
+        .replace("[0.70, 0.00, 0.40]", "[0.70, 0.00, 0.40]\n      orientation: [0.99, 0, 0, 0]"),
         "has norm 0.99, not 1 (tolerance 1e-06)",
         "path.waypoints[1].orientation",
     ),
@@ -196,7 +202,11 @@ YAML_ERRORS = {
         "path.waypoints",
     ),
     "bad q0 word": (VALID.replace("q0: ik", "q0: solve"), "the only word allowed is 'ik'", "q0"),
-    "q0 with text": (VALID.replace("q0: ik", "q0: [0, a, 0]"), "entry 1 ('a') is not a number", "q0"),
+    "q0 with text": (
+        VALID.replace("q0: ik", "q0: [0, a, 0]"),
+        "entry 1 ('a') is not a number",
+        "q0",
+    ),
     "q0 NaN": (VALID.replace("q0: ik", "q0: [0, .nan, 0]"), "entry 1 is nan", "q0"),
     "bad kind": (VALID.replace("kind: position", "kind: joint"), "'position' or 'pose'", "kind"),
     "bad timing kind": (
@@ -206,13 +216,13 @@ YAML_ERRORS = {
     ),
     "csv timing without csv": (
         VALID.replace("kind: constant\n  sdot_hat: 0.05", "kind: csv"),
-        "timing kind 'csv' needs path.csv",
-        "(top level)",
+        "timing kind 'csv' needs a timed CSV path",
+        "timing.kind",
     ),
     "ik_seed with q0": (
         VALID.replace("q0: ik", "q0: [0, 0, 0, -1, 0, 1, 0]\nik_seed: [0, 0, 0, -1, 0, 1, 0]"),
         "ik_seed is only used with q0: ik",
-        "(top level)",
+        "ik_seed",
     ),
     "negative speed": (VALID.replace("0.05", "-0.05"), "greater than 0", "timing.sdot_hat"),
     "both waypoints and csv": (
@@ -221,7 +231,7 @@ YAML_ERRORS = {
         "path",
     ),
     "top level list": ("- 1\n- 2\n", "expected a mapping", None),
-    "empty file": ("", "expected a mapping", None),
+    "empty file": ("", "the file is empty", None),
 }
 
 
@@ -259,13 +269,29 @@ CSV_ERRORS = {
         "is not after the previous row's",
         "line 4, column t",
     ),
-    "NaN cell": ("t,x,y,z\n0.0,0.4,0,0.4\n0.5,nan,0,0.4\n", "not a finite number", "line 3, column x"),
-    "text cell": ("t,x,y,z\n0.0,0.4,0,0.4\n0.5,abc,0,0.4\n", "'abc' is not a number", "line 3, column x"),
+    "NaN cell": (
+        "t,x,y,z\n0.0,0.4,0,0.4\n0.5,nan,0,0.4\n",
+        "not a finite number",
+        "line 3, column x",
+    ),
+    "text cell": (
+        "t,x,y,z\n0.0,0.4,0,0.4\n0.5,abc,0,0.4\n",
+        "'abc' is not a number",
+        "line 3, column x",
+    ),
     "empty cell": ("t,x,y,z\n0.0,0.4,0,0.4\n0.5,,0,0.4\n", "empty cell", "line 3, column x"),
     "short row": ("t,x,y,z\n0.0,0.4,0,0.4\n0.5,0.45,0\n", "3 values, the header has 4", "line 3"),
-    "unknown column": ("t,x,y,z,speed\n0,0.4,0,0.4,1\n1,0.5,0,0.4,1\n", "unknown column 'speed'", "line 1"),
+    "unknown column": (
+        "t,x,y,z,speed\n0,0.4,0,0.4,1\n1,0.5,0,0.4,1\n",
+        "unknown column 'speed'",
+        "line 1",
+    ),
     "missing column": ("t,x,y\n0,0.4,0\n1,0.5,0\n", "missing column(s) z", "line 1"),
-    "duplicated column": ("t,x,x,z\n0,0.4,0,0.4\n1,0.5,0,0.4\n", "'x' appears more than once", "line 1"),
+    "duplicated column": (
+        "t,x,x,z\n0,0.4,0,0.4\n1,0.5,0,0.4\n",
+        "'x' appears more than once",
+        "line 1",
+    ),
     "incomplete quaternion": (
         "t,x,y,z,qx,qy,qz\n0,0.4,0,0.4,0,0,0\n1,0.5,0,0.4,0,0,0\n",
         "incomplete quaternion: column(s) qw missing",
@@ -337,7 +363,9 @@ def test_q0_off_the_first_waypoint_is_refused(tmp_path, panda):
 
 def test_q0_joint_count_mismatch_is_refused(tmp_path, panda):
     """Six values for the 7-joint Panda: error naming q0, both counts and the joint names."""
-    trajectory = load_trajectory(_write(tmp_path, VALID.replace("q0: ik", "q0: [0, 0, 0, -1, 0, 1]")))
+    trajectory = load_trajectory(
+        _write(tmp_path, VALID.replace("q0: ik", "q0: [0, 0, 0, -1, 0, 1]"))
+    )
     with pytest.raises(TrajectoryError) as raised:
         trajectory.start_configuration(panda)
     assert "q0: q0 has 6 values but robot 'panda' has 7 joints" in str(raised.value)

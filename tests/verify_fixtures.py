@@ -117,6 +117,8 @@ def resolved_rate(
     nullspace: Callable[[float, np.ndarray], np.ndarray] | None = None,
     offset: Callable[[float], np.ndarray] | None = None,
     stop: tuple[float, float] | None = None,
+    pose: bool = False,
+    turn: Callable[[float], np.ndarray] | None = None,
     speed: float = SPEED,
     dt: float = DT,
 ) -> dict[str, np.ndarray]:
@@ -127,6 +129,8 @@ def resolved_rate(
         nullspace: ``z(t, q)`` [rad/s] projected into the null space of the task Jacobian.
         offset: ``delta(t)`` [m] added to the tracked target (to inject a path error).
         stop: ``(t0, t1)`` [s]: command exactly ``u = 0, alpha = 0`` for ``t0 <= t <= t1``.
+        pose: also hold the start orientation (pose task, 6-D resolved rate).
+        turn: ``phi(t)`` [rad] rotation vector applied to the held orientation (pose only).
         speed: nominal path speed [m/s].
         dt: control period [s].
 
@@ -137,6 +141,8 @@ def resolved_rate(
     frame = robot.task_frame_id
     length = float(np.linalg.norm(END - START))
     tangent = (END - START) / length
+    pin.framesForwardKinematics(model, data, Q0)
+    R0 = data.oMf[frame].rotation.copy()
     q, s, t = Q0.copy(), 0.0, 0.0
     rows: dict[str, list] = {"t": [], "s": [], "alpha": [], "q": [], "u": []}
     while True:
@@ -148,9 +154,15 @@ def resolved_rate(
         if done or (stop is not None and stop[0] <= t <= stop[1]):
             alpha, u = 0.0, np.zeros(7)
         else:
-            J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)[:3]
+            J = pin.computeFrameJacobian(model, data, q, frame, pin.LOCAL_WORLD_ALIGNED)
+            v = tangent * alpha * speed + K_P * (target - x)
+            if pose:
+                R_target = pin.exp3(turn(t) if turn is not None else np.zeros(3)) @ R0
+                v = np.concatenate([v, K_P * pin.log3(R_target @ data.oMf[frame].rotation.T)])
+            else:
+                J = J[:3]
             J_pinv = np.linalg.pinv(J)
-            u = J_pinv @ (tangent * alpha * speed + K_P * (target - x))
+            u = J_pinv @ v
             if nullspace is not None:
                 u = u + (np.eye(7) - J_pinv @ J) @ nullspace(t, q)
         for key, value in (("t", t), ("s", s), ("alpha", alpha), ("q", q.copy()), ("u", u)):
@@ -225,12 +237,21 @@ def _labels(links: list[str]) -> list[str]:
     ]
 
 
-def write_trajectory(path: Path, speed: float = SPEED) -> Path:
-    """The bundled reel insertion, copied (at another nominal speed [m/s] if asked)."""
+def write_trajectory(path: Path, speed: float = SPEED, pose: bool = False) -> Path:
+    """The bundled reel insertion, copied; at another nominal speed [m/s] if asked; as a pose
+    task holding the start orientation FK(Q0) if ``pose``."""
     text = REEL_YAML.read_text(encoding="utf-8")
     if speed != SPEED:
         text = text.replace(f"sdot_hat: {SPEED}", f"sdot_hat: {speed!r}")
         assert f"sdot_hat: {speed!r}" in text
+    if pose:
+        from scipy.spatial.transform import Rotation
+
+        quat = Rotation.from_matrix(panda().task_pose(Q0).rotation).as_quat().tolist()
+        text = text.replace("kind: position", "kind: pose")
+        for point in ("[0.40, 0.00, 0.40]", "[0.70, 0.00, 0.40]"):
+            assert point in text
+            text = text.replace(point, f"{point}\n      orientation: {quat!r}")
     path.write_text(text, encoding="utf-8")
     return path
 
@@ -245,12 +266,14 @@ def build_run(
 ) -> HandRun:
     """Write a hand-made run and its inputs (trajectory and human written into ``tmp_path``).
 
-    ``motion`` goes to :func:`resolved_rate` (``nullspace``, ``offset``, ``stop``).
+    ``motion`` goes to :func:`resolved_rate` (``nullspace``, ``offset``, ``stop``, ``pose``,
+    ``turn``).
     """
     robot = panda()
-    trajectory = tmp_path / f"reel_insertion_{speed!r}.yaml"
+    pose = bool(motion.get("pose", False))
+    trajectory = tmp_path / f"reel_insertion_{speed!r}{'_pose' if pose else ''}.yaml"
     if not trajectory.exists():
-        write_trajectory(trajectory, speed)
+        write_trajectory(trajectory, speed, pose)
     human_csv = write_human_csv(tmp_path / f"human_{name}.csv", human)
     table = table_from(robot, resolved_rate(robot, speed=speed, **motion))
     metadata = metadata_for(robot, trajectory, human_csv)

@@ -97,14 +97,16 @@ def _print(summary: dict) -> None:
     table.add_column(escape("s [m]"), justify="right")
     table.add_column(escape("position [m]"))
     table.add_column("orientation qx qy qz qw")
-    shown = list(enumerate(waypoints))
+    shown: list[tuple[int, dict] | tuple[None, None]] = list(enumerate(waypoints))
     if len(shown) > _TABLE_ROWS:
         half = _TABLE_ROWS // 2
-        shown = shown[:half] + [(None, None)] + shown[-half:]
+        shown = [*shown[:half], (None, None), *shown[-half:]]
     for index, waypoint in shown:
         if waypoint is None:
             hidden = len(waypoints) - 2 * (_TABLE_ROWS // 2)
-            table.add_row("…", *([""] if timed else []), "", f"{hidden} more (--json lists all)", "")
+            table.add_row(
+                "…", *([""] if timed else []), "", f"{hidden} more (--json lists all)", ""
+            )
             continue
         orientation = waypoint["orientation_xyzw"]
         table.add_row(

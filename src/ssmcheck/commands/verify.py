@@ -44,8 +44,13 @@ def verify(
     from rich.console import Console
 
     from ssmcheck.errors import SsmcheckError
-    from ssmcheck.report import exit_code_for, parse_report_spec, print_summary, render_json
-    from ssmcheck.report import write_reports
+    from ssmcheck.report import (
+        exit_code_for,
+        parse_report_spec,
+        print_summary,
+        render_json,
+        write_reports,
+    )
     from ssmcheck.verify import error_result, verify_run
 
     specs = list(report or [])

@@ -49,6 +49,7 @@ class Controller(Protocol):
     """What the closed loop calls once per control period."""
 
     name: str
+    segment_names: tuple[str, ...]  # human segment names (set by the closed loop, for logs)
 
     def command(self, t: float, q: np.ndarray, s: float, human: HumanCapsules) -> Command:
         """Command for ``[t, t + dt)`` from the state and the latest human measurement."""

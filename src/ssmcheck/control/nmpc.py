@@ -1,24 +1,29 @@
 """The NMPC of Pupa & Secchi (eqs. 7, 11–14), solved by real-time iteration (SPEC §4).
 
-Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input ``w_k = [u_k; alpha_k; xi_k]``
-with ``q_{k+1} = q_k + dt u_k`` and ``s_{k+1} = s_k + dt alpha_k sdot_hat(s_k)``.
+Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input
+``w_k = [u_k; alpha_k; xi_k; beta_k]`` with ``q_{k+1} = q_k + dt u_k`` and
+``s_{k+1} = f(s_k, alpha_k)``, the exact solution of ``sdot = alpha sdot_hat(s)`` over ``dt``.
 
-- Path preservation (7) with closed-loop correction:
-  ``J_T(q_k) u_k = x'_des(s_k) alpha_k sdot_hat(s_k) + K_p (x_des(s_k) - FK(q_k))``.
+- Path preservation (7) at position level (SPEC §4 allows it; the velocity form drifts):
+  ``x_des(s_{k+1}) - FK(q_{k+1}) = beta_k (x_des(s_k) - FK(q_k))`` (rotation vectors for the
+  orientation rows of a pose task). ``beta_k in [0, 1]`` with cost ``W_beta beta^2`` prefers a
+  deadbeat correction of the error, and keeps a full stop (``u = 0, alpha = 0, beta = 1``)
+  feasible whatever the error.
 - SSM (11)–(12): ``n_rh J_c(q_k) u_k <= v_max`` per robot capsule against the human predicted
   to ``t + k dt`` (constant velocity from the latest measurement). At stage 0 — the command
   that is executed — every robot capsule x human capsule pair is a hard row evaluated at the
   true state (the linearisation is exact there). Later stages keep the ``pairs_per_capsule``
-  most constraining pairs per robot capsule and share one slack ``xi_k >= 0`` (heavily
+  most constraining pairs per robot capsule, with ``n``, ``sigma`` and ``v_max`` from the guess
+  (the paper's modified Jacobian ``J_r``), and share one slack ``xi_k >= 0`` (heavily
   penalised), so that a pessimistic prediction cannot make the executed step infeasible.
 - Bounds (13) on ``q``, ``u``, ``s``, ``alpha``; cost (14) ``W_a (1-alpha)^2 + W_u |u|^2``.
 
 One SQP step per control period (RTI, Gauss–Newton; the cost is already quadratic), warm
 started by shifting, solved with HPIPM (robust mode) through ``casadi.conic`` with the OCP
-structure given explicitly. The QP's own status and the stage-0 constraints are checked on
-every step; any failure returns the safe stop ``u = 0, alpha = 0`` with the reason.
-``solver="ipopt"`` solves the same problem (same linearised path/SSM data per stage, exact
-Euler dynamics) to convergence with IPOPT as the reference.
+structure given explicitly. The QP's status and the executed step (speeds, joint limits, true
+path error from pinocchio, every SSM pair) are checked on every step; a failure retries once
+from a cold guess, then returns the safe stop ``u = 0, alpha = 0`` with the reason.
+``solver="ipopt"`` solves the same problem to convergence with IPOPT as the reference.
 """
 
 from __future__ import annotations
@@ -44,9 +49,10 @@ class MpcSettings:
     """NMPC parameters (defaults follow the paper: N = 8, W_alpha >> W_u)."""
 
     horizon: int = 8  # N [-]
-    W_alpha: float = 1000.0  # [-] weight of (1 - alpha)^2
-    W_u: float = 0.001  # [s^2/rad^2] weight of |u|^2
-    K_p: float = 20.0  # [1/s] path-error correction gain
+    W_alpha: float = 1e4  # [-] weight of (1 - alpha)^2
+    W_u: float = 0.1  # [s^2/rad^2] weight of |u|^2
+    W_beta: float = 1e3  # [-] weight of beta^2, beta = path-error contraction per period
+    path_check_tol: float = 5e-4  # [m] largest path error a checked step may leave
     pairs_per_capsule: int = 2  # human capsules per robot capsule at stages k >= 1
     slack_weight: float = 1e5  # [s^2/m^2] quadratic weight of the SSM slack (stages >= 1)
     slack_linear: float = 1e3  # [s/m] linear weight of the SSM slack
@@ -59,7 +65,7 @@ class MpcSettings:
 
         if self.horizon < 1:
             raise ProjectError("horizon must be >= 1", field="mpc.horizon")
-        for name in ("W_alpha", "W_u", "K_p", "slack_weight", "slack_linear", "check_tol"):
+        for name in ("W_alpha", "W_u", "W_beta", "path_check_tol", "slack_weight", "slack_linear", "check_tol"):
             if not getattr(self, name) > 0:
                 raise ProjectError(f"{name} must be > 0", field=f"mpc.{name}")
         if self.human_margin < 0:
@@ -76,6 +82,7 @@ class NmpcController:
     """Closed-loop NMPC: one ``command`` call per control period."""
 
     name = "mpc"
+    segment_names: tuple[str, ...] = ()  # human segment names, for the log only
 
     def __init__(self, problem: ControlProblem, settings: MpcSettings | None = None) -> None:
         self.problem = problem
@@ -87,12 +94,14 @@ class NmpcController:
         self.R = len(robot.capsules)
         self.robot_radius = np.array([c.radius for c in robot.capsules], dtype=float)
         self.capsule_labels = capsule_labels(robot.capsules)
-        self.lineariser = Lineariser(robot, self.m, self.N)
+        self.lineariser = Lineariser(robot, self.m, self.N + 1)
         self.nx = self.n + 1
-        self.nw = self.n + 2  # u, alpha, slack
+        self.nw = self.n + 3  # u, alpha, slack xi, error contraction beta
         self._qp_cache: dict[int, _QpLayout] = {}
         self._guess_U: np.ndarray | None = None  # (N, n)
         self._guess_alpha: np.ndarray | None = None  # (N,)
+        self._guess_beta: np.ndarray | None = None  # (N,)
+        self._had_warm_start = False
 
     # ----------------------------------------------------------------------------- public
     def command(self, t: float, q: np.ndarray, s: float, human: HumanCapsules) -> Command:
@@ -103,6 +112,10 @@ class NmpcController:
             return Command.safe_stop(self.n, STATUS_HUMAN_UNKNOWN, time.perf_counter() - start)
         try:
             result = self._solve(t, np.asarray(q, float), float(s), human)
+            if result[2] != STATUS_OK and self._had_warm_start:
+                # A shifted guess can leave the RTI linearisation badly conditioned (HPIPM then
+                # stops at its minimum step); one retry from the cold guess, same period.
+                result = self._solve(t, np.asarray(q, float), float(s), human)
         except (RuntimeError, ValueError, np.linalg.LinAlgError) as error:
             self._guess_U = None
             reason = f"solver_error: {type(error).__name__}"
@@ -114,25 +127,27 @@ class NmpcController:
         return Command(u=u, alpha=alpha, status=STATUS_OK, solve_time=elapsed, pairs=pairs)
 
     # ---------------------------------------------------------------------------- helpers
-    def _initial_guess(self, q: np.ndarray, s: float) -> tuple[np.ndarray, np.ndarray]:
+    def _initial_guess(self, q: np.ndarray, s: float):
+        """Shifted previous solution, or the cold guess ``u = 0, alpha = 1, beta = 0``."""
         N, n = self.N, self.n
+        self._had_warm_start = self._guess_U is not None
         if self._guess_U is None:
-            return np.zeros((N, n)), np.ones(N)
-        U = np.vstack([self._guess_U[1:], self._guess_U[-1:]])
-        A = np.concatenate([self._guess_alpha[1:], self._guess_alpha[-1:]])
-        return U, A
+            return np.zeros((N, n)), np.ones(N), np.zeros(N)
+
+        def shift(x):
+            return np.concatenate([x[1:], x[-1:]])
+
+        return shift(self._guess_U), shift(self._guess_alpha), shift(self._guess_beta)
 
     def _rollout(self, q: np.ndarray, s: float, U: np.ndarray, A: np.ndarray):
-        """Exact Euler rollout of the guess: Q (N+1, n), S (N+1,)."""
+        """Rollout of the guess with the model's exact dynamics: Q (N+1, n), S (N+1,)."""
         N = self.N
         Q = np.empty((N + 1, self.n))
         S = np.empty(N + 1)
         Q[0], S[0] = q, s
-        q_min, q_max = self.problem.robot.q_min, self.problem.robot.q_max
         for k in range(N):
-            Q[k + 1] = np.clip(Q[k] + self.problem.dt * U[k], q_min, q_max)
-            # Not clipped at s_max: the prediction may run past the end (see fill_bounds).
-            S[k + 1] = S[k] + self.problem.dt * A[k] * self.problem.sdot_hat(S[k])
+            Q[k + 1] = Q[k] + self.problem.dt * U[k]
+            S[k + 1] = self.problem.predict_s(S[k], A[k])
         return Q, S
 
     def _layout(self, S_h: int) -> _QpLayout:
@@ -148,9 +163,9 @@ class NmpcController:
     def _solve(self, t: float, q: np.ndarray, s: float, human: HumanCapsules):
         p, st = self.problem, self.settings
         N, n, m, dt = self.N, self.n, self.m, p.dt
-        U, A = self._initial_guess(q, s)
+        U, A, B = self._initial_guess(q, s)
         Q, S = self._rollout(q, s, U, A)
-        lin = self.lineariser.evaluate(Q[:N], U)
+        lin = self.lineariser.evaluate(Q, np.vstack([U, U[-1:]]))
         S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
         layout = self._layout(S_h)
 
@@ -160,8 +175,8 @@ class NmpcController:
         if S_h > 0 and self.R > 0:
             pred = predict(human, stage_times)
             geometry = pair_geometry(
-                lin.capsule_p0,
-                lin.capsule_p1,
+                lin.capsule_p0[:N],
+                lin.capsule_p1[:N],
                 self.robot_radius,
                 pred.p0,
                 pred.p1,
@@ -173,36 +188,41 @@ class NmpcController:
             )
 
         qp = layout.new_matrices()
-        sdots = np.array([p.sdot_hat(S[k]) for k in range(N)])
         for k in range(N):
-            # ---- dynamics gap k: A x_k + B w_k - x_{k+1} = rhs
-            slope = p.sdot_hat_slope(S[k])
+            # ---- dynamics gap k: A x_k + B w_k - x_{k+1} = rhs (s part linearised)
+            ds_ds, ds_da = p.predict_s_jacobian(S[k], A[k])
             g0 = layout.gap_row(k)
             xk, wk, xk1 = layout.x_col(k), layout.w_col(k), layout.x_col(k + 1)
             qp.A[g0 : g0 + n, xk : xk + n] = np.eye(n)
             qp.A[g0 : g0 + n, wk : wk + n] = dt * np.eye(n)
             qp.A[g0 : g0 + n, xk1 : xk1 + n] = -np.eye(n)
-            qp.A[g0 + n, xk + n] = 1.0 + dt * A[k] * slope
-            qp.A[g0 + n, wk + n] = dt * sdots[k]
+            qp.A[g0 + n, xk + n] = ds_ds
+            qp.A[g0 + n, wk + n] = ds_da
             qp.A[g0 + n, xk1 + n] = -1.0
-            qp.lba[g0 + n] = qp.uba[g0 + n] = dt * A[k] * slope * S[k]
+            qp.lba[g0 + n] = qp.uba[g0 + n] = ds_ds * S[k] + ds_da * A[k] - S[k + 1]
 
-            # ---- path equality (7): c(x, w) = J u - x' alpha sdot - K_p e = 0, linearised
+            # ---- path preservation, position level: err(x_{k+1}) = beta_k err(x_k), with
+            # err(q, s) = x_des(s) - FK(q), q_{k+1} = q_k + dt u_k, s_{k+1} = f(s_k, alpha_k).
+            # beta in [0, 1] (cost W_beta beta^2: deadbeat preferred) contracts the error and
+            # lets a full stop (u = 0, alpha = 0, beta = 1) stay feasible.
             r0 = layout.path_row(k)
-            J = lin.J_task[k]
-            e = p.task_error(lin.position[k], lin.rotation[k], S[k])
-            tangent = p.task_tangent(S[k])
-            c_bar = J @ U[k] - tangent * A[k] * sdots[k] - st.K_p * e
-            dc_dq = lin.dJu_dq[k] + st.K_p * J
-            dc_ds = -(p.task_tangent_slope(S[k]) * sdots[k] + tangent * slope) * A[k]
-            dc_ds = dc_ds - st.K_p * tangent
-            dc_da = -tangent * sdots[k]
-            rhs = dc_dq @ Q[k] + dc_ds * S[k] + J @ U[k] + dc_da * A[k] - c_bar
+            J_now, J_next = lin.J_task[k], lin.J_task[k + 1]
+            err_now = p.task_error(lin.position[k], lin.rotation[k], S[k])
+            err_next = p.task_error(lin.position[k + 1], lin.rotation[k + 1], S[k + 1])
+            t_now, t_next = p.task_tangent(S[k]), p.task_tangent(S[k + 1])
+            c_bar = err_next - B[k] * err_now
+            dc_dq = -J_next + B[k] * J_now
+            dc_ds = t_next * ds_ds - B[k] * t_now
+            dc_du = -dt * J_next
+            dc_da = t_next * ds_da
+            dc_db = -err_now
+            rhs = dc_dq @ Q[k] + dc_ds * S[k] + dc_du @ U[k] + dc_da * A[k] + dc_db * B[k]
             qp.A[r0 : r0 + m, xk : xk + n] = dc_dq
             qp.A[r0 : r0 + m, xk + n] = dc_ds
-            qp.A[r0 : r0 + m, wk : wk + n] = J
+            qp.A[r0 : r0 + m, wk : wk + n] = dc_du
             qp.A[r0 : r0 + m, wk + n] = dc_da
-            qp.lba[r0 : r0 + m] = qp.uba[r0 : r0 + m] = rhs
+            qp.A[r0 : r0 + m, wk + n + 2] = dc_db
+            qp.lba[r0 : r0 + m] = qp.uba[r0 : r0 + m] = rhs - c_bar
 
             # ---- SSM rows (11): n^T J_c u (- xi) <= v_max
             if geometry is not None:
@@ -231,6 +251,7 @@ class NmpcController:
             return None, 0.0, status, ()
         self._guess_U = W[:, :n].copy()
         self._guess_alpha = np.clip(W[:, n], 0.0, 1.0)
+        self._guess_beta = np.clip(W[:, n + 2], 0.0, 1.0)
         return u0, alpha0, STATUS_OK, pairs_log
 
     def _check_stage0(self, q, s, u0, alpha0, lin, geometry, human):
@@ -245,10 +266,10 @@ class NmpcController:
         q1 = q + p.dt * u0
         if np.any(q1 < p.robot.q_min - 1e-9) or np.any(q1 > p.robot.q_max + 1e-9):
             return "qp_position_bound", ()
-        e = p.task_error(lin.position[0], lin.rotation[0], s)
-        residual = lin.J_task[0] @ u0 - p.task_tangent(s) * alpha0 * p.sdot_hat(s) - st.K_p * e
-        if np.max(np.abs(residual)) > tol:
-            return "qp_path_residual", ()
+        pose = p.robot.task_pose(q1)  # pinocchio: the executed step's true path error
+        error = p.task_error(pose.translation, pose.rotation, p.next_s(s, alpha0))
+        if np.linalg.norm(error[:3]) > st.path_check_tol:
+            return "qp_path_error", ()
         if geometry is None:
             return STATUS_OK, tuple(PairLog("", np.inf, 0.0, np.inf, 0.0) for _ in range(self.R))
         Jc = (1.0 - geometry.sigma[0, :, :, None, None]) * lin.J_p0[0][:, None] + geometry.sigma[
@@ -258,7 +279,7 @@ class NmpcController:
         margin = geometry.v_max[0] - v_rh
         if np.min(margin) < -tol:
             return "qp_ssm_violated", ()
-        names = human_segment_names(human)
+        names = human_segment_names(human, self.segment_names)
         worst = np.argmin(margin, axis=1)
         logs = tuple(
             PairLog(
@@ -273,12 +294,11 @@ class NmpcController:
         return STATUS_OK, logs
 
 
-def human_segment_names(human: HumanCapsules) -> tuple[str, ...]:
-    """Segment names carried by a measurement (``segments`` attribute when present)."""
-    names = getattr(human, "segments", None)
-    if names:
-        return tuple(names)
+def human_segment_names(human: HumanCapsules, names: tuple[str, ...] = ()) -> tuple[str, ...]:
+    """Segment names for a measurement: ``names`` when they match, else ``segment<j>``."""
     count = human.radius.shape[-1] if human.radius.ndim else 0
+    if len(names) == count:
+        return tuple(names)
     return tuple(f"segment{j}" for j in range(count))
 
 
@@ -363,6 +383,7 @@ class _QpLayout:
             g[w + n] = -2.0 * st.W_alpha
             h[w + n + 1] = 2.0 * st.slack_weight
             g[w + n + 1] = st.slack_linear
+            h[w + n + 2] = 2.0 * st.W_beta
         h[h == 0.0] = 1e-9  # states: tiny regularisation keeps the Riccati recursion definite
         self.H = ca.DM(ca.Sparsity.diag(self.nz), h)
         self.g = g
@@ -442,6 +463,7 @@ class _QpLayout:
                 qp.lbx[w + n], qp.ubx[w + n] = 0.0, 1.0
                 qp.lbx[w + n + 1] = 0.0
                 qp.ubx[w + n + 1] = 0.0 if k == 0 else _INF
+                qp.lbx[w + n + 2], qp.ubx[w + n + 2] = 0.0, 1.0
 
     def solve(self, qp: _QpMatrices, QU: np.ndarray, A_guess, Q, S):
         ctrl = self.ctrl

@@ -36,20 +36,43 @@ class ControlProblem:
         """Nominal path speed at ``s`` [m/s]."""
         return float(np.asarray(self.timing.sdot_hat(np.clip(s, 0.0, self.s_max))))
 
-    def sdot_hat_slope(self, s: float, h: float = 1e-6) -> float:
-        """d sdot_hat / ds [1/s] by central differences (zero for constant timing)."""
-        if self.timing.kind == "constant":
-            return 0.0
-        lo, hi = max(0.0, s - h), min(self.s_max, s + h)
-        return (self.sdot_hat(hi) - self.sdot_hat(lo)) / (hi - lo) if hi > lo else 0.0
-
     def next_s(self, s: float, alpha: float) -> float:
-        """Euler update of the path coordinate, as the run-file consistency check expects."""
-        return min(self.s_max, s + self.dt * alpha * self.sdot_hat(s))
+        """Path coordinate after one period [m]: exact solution of ``sdot = alpha sdot_hat(s)``
+        (:meth:`Timing.advance`), as the run file and the verifier expect."""
+        return float(self.timing.advance(s, alpha, self.dt))
+
+    def predict_s(self, s: float, alpha: float) -> float:
+        """Like :meth:`next_s` but continuing past ``s_max`` at the end speed (prediction only,
+        so that the horizon's cost does not slow the robot down before the end)."""
+        if s >= self.s_max:
+            return s + self.dt * alpha * self.sdot_hat(self.s_max)
+        scaled_time = self.dt * alpha  # nominal time covered in one period [s]
+        remaining = float(self.timing.time_at(self.s_max) - self.timing.time_at(s))
+        if scaled_time <= remaining:
+            return self.next_s(s, alpha)
+        return self.s_max + (scaled_time - remaining) * self.sdot_hat(self.s_max)
+
+    def predict_s_jacobian(self, s: float, alpha: float, h: float = 1e-7) -> tuple[float, float]:
+        """``(d s_next / d s, d s_next / d alpha)`` of :meth:`predict_s` (finite differences;
+        exact for constant timing)."""
+        if self.timing.kind == "constant":
+            return 1.0, self.dt * self.sdot_hat(s)
+        a_lo = max(0.0, alpha - h)
+        a_hi = a_lo + h
+        d_alpha = (self.predict_s(s, a_hi) - self.predict_s(s, a_lo)) / h
+        s_lo = max(0.0, s - h)
+        d_s = (self.predict_s(s_lo + h, alpha) - self.predict_s(s_lo, alpha)) / h
+        return d_s, d_alpha
 
     def task_error(self, position: np.ndarray, rotation: np.ndarray, s: float) -> np.ndarray:
-        """``x_des(s) - x`` [m] (and the rotation vector of ``R_des R^T`` [rad] for m = 6)."""
+        """``x_des(s) - x`` [m] (and the rotation vector of ``R_des R^T`` [rad] for m = 6).
+
+        Past ``s_max`` (predicted stages only) the path continues along its end tangent, so
+        that the NMPC's linearisation there is consistent.
+        """
         e_p = np.asarray(self.path.position(s)) - position
+        if s > self.s_max:
+            e_p = e_p + np.asarray(self.path.tangent(self.s_max)) * (s - self.s_max)
         if self.task_dim == 3:
             return e_p
         R_des = np.asarray(self.path.orientation(s))

@@ -34,6 +34,7 @@ class ScalingController:
         self.name = "scaling" if respect_human else "nominal"
         self.lineariser = Lineariser(problem.robot, problem.task_dim, 1)
         self.robot_radius = np.array([c.radius for c in problem.robot.capsules], dtype=float)
+        self.segment_names: tuple[str, ...] = ()  # human segment names, for the log only
 
     def nominal_velocity(self, q: np.ndarray, s: float):
         """``qdot_nom`` [rad/s] and the linearisation at ``q``."""
@@ -81,7 +82,7 @@ class ScalingController:
                     alpha = min(alpha, max(0.0, float(bound)))
             margin = geometry.v_max - alpha * approach
             worst = np.argmin(margin, axis=1)
-            names = human_segment_names(human)
+            names = human_segment_names(human, self.segment_names)
             pairs = tuple(
                 PairLog(
                     names[j],

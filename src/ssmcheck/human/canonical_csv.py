@@ -97,11 +97,11 @@ def _segments_from_header(header: list[str], file: str | Path) -> tuple[str, ...
             )
         for j, suffix in enumerate(FIELDS):
             want = f"{name}.{suffix}"
-            got = cols[i + j] if i + j < len(cols) else None
-            if got != want:
+            found = cols[i + j] if i + j < len(cols) else None
+            if found != want:
                 raise HumanTraceError(
-                    f"column {i + j + 2} is {got!r}, expected {want!r}"
-                    if got is not None
+                    f"column {i + j + 2} is {found!r}, expected {want!r}"
+                    if found is not None
                     else f"header ends after column {i + j + 1}, expected {want!r} next",
                     file=file,
                     field="header",

@@ -105,8 +105,8 @@ def find_gaps(
             continue
         edges = np.diff(np.concatenate(([0], lost.astype(np.int8), [0])))
         starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1)
-        for first, stop in zip(starts, stops, strict=True):
-            runs.setdefault((int(first), int(stop) - 1), []).append(s)
+        for begin, stop in zip(starts, stops, strict=True):
+            runs.setdefault((int(begin), int(stop) - 1), []).append(s)
     gaps = []
     for (first, last), segs in sorted(runs.items()):
         start = t[first - 1] if first > 0 else t[0]

@@ -24,13 +24,13 @@ import numpy.typing as npt
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.gaps import TIME_EPS, Gap, GapPolicy, find_gaps, last_tracked, next_tracked
 from ssmcheck.human.skeleton import SEGMENT_NAME
-from ssmcheck.human.velocity import VELOCITY_WINDOW, backward_velocity, frame_velocities
+from ssmcheck.human.velocity import VELOCITY_WINDOW, backward_velocities, frame_velocities
 
 __all__ = ["Gap", "GapPolicy", "HumanCapsules", "HumanTrace", "predict"]
 
 
 def _frozen(array: npt.ArrayLike, dtype: type = float) -> np.ndarray:
-    out = np.array(array, dtype=dtype)
+    out: np.ndarray = np.array(array, dtype=dtype)
     out.setflags(write=False)
     return out
 
@@ -151,9 +151,9 @@ class HumanTrace:
             )
         if not np.all(np.isfinite(radius)) or np.any(radius < 0):
             raise HumanTraceError("radii must be finite and >= 0 [m]", **where, field="radius")
-        for name, value in (("t", t), ("segments", segments), ("p0", p0), ("p1", p1)):
+        object.__setattr__(self, "segments", segments)
+        for name, value in (("t", t), ("p0", p0), ("p1", p1), ("radius", radius)):
             object.__setattr__(self, name, value)
-        object.__setattr__(self, "radius", radius)
         tracked = ~lost
         tracked.setflags(write=False)
         object.__setattr__(self, "_tracked", tracked)
@@ -191,14 +191,32 @@ class HumanTrace:
         return find_gaps(self.t, self.tracked, self.segments, policy or GapPolicy())
 
     def frame_velocities(self, window: float = VELOCITY_WINDOW) -> tuple[np.ndarray, np.ndarray]:
-        """Endpoint velocities at every frame, (K, S, 3) each [m/s], NaN where untracked."""
+        """Endpoint velocities at every frame (centred window), (K, S, 3) each [m/s].
+
+        NaN where untracked or not estimable (:func:`ssmcheck.human.velocity.frame_velocities`).
+        """
+        vel = self._offline_velocities(window)
+        return vel[..., :3], vel[..., 3:]
+
+    def _offline_velocities(self, window: float) -> np.ndarray:
+        """(K, S, 6) centred-window velocities of both endpoints at every frame [m/s]."""
         cache = self._velocity_cache  # type: ignore[attr-defined]
-        if window not in cache:
+        key = ("centred", window)
+        if key not in cache:
             vel = frame_velocities(self.t, self._values, self.tracked, window)  # type: ignore[attr-defined]
             vel.setflags(write=False)
-            cache[window] = vel
-        vel = cache[window]
-        return vel[..., :3], vel[..., 3:]
+            cache[key] = vel
+        return cache[key]
+
+    def _causal_velocities(self, window: float) -> np.ndarray:
+        """(K, S, 6) backward-window velocities of both endpoints at every frame [m/s]."""
+        cache = self._velocity_cache  # type: ignore[attr-defined]
+        key = ("backward", window)
+        if key not in cache:
+            vel = backward_velocities(self.t, self._values, self.tracked, window)  # type: ignore[attr-defined]
+            vel.setflags(write=False)
+            cache[key] = vel
+        return cache[key]
 
     # --- queries ----------------------------------------------------------------------------
 
@@ -261,8 +279,7 @@ class HumanTrace:
             xb = self._values[b_c, seg]  # type: ignore[attr-defined]
             held = np.where(has_a[..., None], xa, xb)
             pos = np.where(both[..., None], xa + lam * (xb - xa), held)
-            v0, v1 = self.frame_velocities(velocity_window)
-            vel_k = np.concatenate([v0, v1], axis=2)
+            vel_k = self._offline_velocities(velocity_window)
             va, vb = vel_k[a_c, seg], vel_k[b_c, seg]
             chord = (xb - xa) / span[..., None]
         vel_gap = np.where(both[..., None], chord, np.where(has_a[..., None], va, vb))
@@ -321,7 +338,9 @@ class HumanTrace:
         if s == 0:
             return self._empty(stamp)
         nan3 = np.full((1, s, 3), np.nan)
-        unknown = HumanCapsules(stamp, nan3, nan3, np.full((1, s), np.nan), nan3, nan3, [False])
+        unknown = HumanCapsules(
+            stamp, nan3, nan3, np.full((1, s), np.nan), nan3, nan3, np.array([False])
+        )
         if not inside:
             return unknown
         a = self._last[j]  # type: ignore[attr-defined]
@@ -330,7 +349,7 @@ class HumanTrace:
         stale = np.where(a == j, 0.0, avail - frames[a])  # [s]
         if np.any(stale > policy.max_bridge + TIME_EPS):
             return unknown
-        vel = backward_velocity(frames, self._values, self.tracked, a, velocity_window)  # type: ignore[attr-defined]
+        vel = self._causal_velocities(velocity_window)[a, np.arange(s)]
         if not np.all(np.isfinite(vel)):
             return unknown
         pos = self._values[a, np.arange(s)]  # type: ignore[attr-defined]
@@ -342,7 +361,7 @@ class HumanTrace:
             radius[None],
             vel[None, :, :3],
             vel[None, :, 3:],
-            [True],
+            np.array([True]),
         )
 
 

@@ -109,33 +109,33 @@ def frame_velocities(
     return vel
 
 
-def backward_velocity(
-    t: np.ndarray,
-    values: np.ndarray,
-    tracked: np.ndarray,
-    frame: np.ndarray,
-    window: float = VELOCITY_WINDOW,
+def backward_velocities(
+    t: np.ndarray, values: np.ndarray, tracked: np.ndarray, window: float = VELOCITY_WINDOW
 ) -> np.ndarray:
-    """Causal velocity at the given tracked frames, from samples at or before them only.
+    """Causal velocity at every frame, from samples at or before it only (the controller).
 
     Uses the tracked samples in ``[t_f - window, t_f]``; if there is only the frame itself, the
-    backward difference to the previous tracked sample (however old).
+    backward difference to the previous tracked sample (however old). The value at frame f
+    depends on frames 0..f alone, so computing all frames at once looks into no future.
 
     Args:
         t: (K,) frame times [s].
-        values: (K, S, D) positions [m].
+        values: (K, S, D) positions [m], NaN where untracked.
         tracked: (K, S) tracked mask.
-        frame: (S,) index of the (tracked) frame per segment.
         window: width of the backward window [s].
 
     Returns:
-        (S, D) velocities [m/s]; NaN where no earlier tracked sample exists.
+        (K, S, D) velocities [m/s]; NaN where untracked or no earlier tracked sample exists.
     """
-    vel = local_slope(t, values, tracked, frame[None, :], window, 0.0)[0]
-    prev = last_tracked(tracked)
-    for g in np.flatnonzero(np.isnan(vel).any(axis=1)):
-        f = frame[g]
-        a = prev[f - 1, g] if f > 0 else -1
-        if a >= 0:
-            vel[g] = (values[f, g] - values[a, g]) / (t[f] - t[a])
+    k, s = tracked.shape
+    center = np.broadcast_to(np.arange(k)[:, None], (k, s))
+    vel = local_slope(t, values, tracked, center, window, 0.0)
+    todo = tracked & np.isnan(vel).any(axis=2)
+    if todo.any():
+        prev = np.vstack([np.full((1, s), -1), last_tracked(tracked)[:-1]])
+        for f, g in zip(*np.nonzero(todo), strict=True):
+            if prev[f, g] >= 0:
+                a = prev[f, g]
+                vel[f, g] = (values[f, g] - values[a, g]) / (t[f] - t[a])
+    vel[~tracked] = np.nan
     return vel

@@ -82,9 +82,9 @@ class _Spline:
         """Refuse a spline whose speed ``|dc/du|`` nearly vanishes (exact minimum per piece)."""
         coefficients = self._dc.c  # (3, pieces, 3): quadratic in the local parameter
         for piece in range(coefficients.shape[1]):
-            squared = sum(
-                np.polynomial.Polynomial(coefficients[::-1, piece, axis]) ** 2 for axis in range(3)
-            )
+            squared = np.polynomial.Polynomial([0.0])
+            for axis in range(3):
+                squared = squared + np.polynomial.Polynomial(coefficients[::-1, piece, axis]) ** 2
             width = knots_u[piece + 1] - knots_u[piece]
             roots = squared.deriv().roots()
             inside = (np.abs(roots.imag) < 1e-12) & (roots.real > 0) & (roots.real < width)
@@ -235,8 +235,7 @@ class TaskPath:
                 raise TrajectoryError(
                     "a pose task needs an orientation on every waypoint",
                     field="path.waypoints",
-                    fix="add orientation: [qx, qy, qz, qw] to each waypoint, or use kind: "
-                    "position",
+                    fix="add orientation: [qx, qy, qz, qw] to each waypoint, or use kind: position",
                 )
             object.__setattr__(self, "_slerp", None)
             object.__setattr__(self, "_omega", np.zeros((1, 3)))
@@ -316,9 +315,7 @@ class TaskPath:
         chunk = max(1, 2_000_000 // len(samples_s))
         for start in range(0, len(flat), chunk):
             block = flat[start : start + chunk]
-            result[start : start + chunk] = self._distance_block(
-                block, samples_s, samples, spacing
-            )
+            result[start : start + chunk] = self._distance_block(block, samples_s, samples, spacing)
         return result.reshape(pts.shape[:-1])
 
     def _distance_block(

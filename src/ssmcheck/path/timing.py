@@ -97,34 +97,34 @@ class Timing:
 
     def sdot_hat(self, s: npt.ArrayLike) -> np.ndarray:
         """Nominal path speed [m/s] at arc length ``s`` [m] (clipped to ``[0, length]``)."""
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
-        i = self._piece(s)
+        arc = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        i = self._piece(arc)
         if self._step:
             return self.speeds[i]
         x_lo, x_hi = self.speeds[i] ** 2, self.speeds[i + 1] ** 2
         ds = self.knots_s[i + 1] - self.knots_s[i]
-        x = x_lo + (x_hi - x_lo) * (s - self.knots_s[i]) / ds
+        x = x_lo + (x_hi - x_lo) * (arc - self.knots_s[i]) / ds
         return np.sqrt(np.maximum(x, 0.0))
 
     def time_at(self, s: npt.ArrayLike) -> np.ndarray:
         """Nominal time ``T(s)`` [s] to reach arc length ``s`` [m] from ``s = 0``."""
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
-        i = self._piece(s)
-        offset = s - self.knots_s[i]
+        arc = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        i = self._piece(arc)
+        offset = arc - self.knots_s[i]
         if self._step:
             return self.knots_t[i] + offset / self.speeds[i]
         # Constant sddot on the piece: elapsed time = distance / mean of the end speeds.
-        mean_speed = 0.5 * (self.speeds[i] + self.sdot_hat(s))
+        mean_speed = 0.5 * (self.speeds[i] + self.sdot_hat(arc))
         with np.errstate(divide="ignore", invalid="ignore"):
             elapsed = np.where(offset > 0.0, offset / mean_speed, 0.0)
         return self.knots_t[i] + elapsed
 
     def s_at(self, t: npt.ArrayLike) -> np.ndarray:
         """Arc length [m] reached at nominal time ``t`` [s] (inverse of :meth:`time_at`)."""
-        t = np.clip(np.asarray(t, dtype=float), 0.0, self.nominal_duration)
+        time = np.clip(np.asarray(t, dtype=float), 0.0, self.nominal_duration)
         last = len(self.knots_t) - 2
-        i = np.clip(np.searchsorted(self.knots_t, t, side="right") - 1, 0, last)
-        tau = t - self.knots_t[i]
+        i = np.clip(np.searchsorted(self.knots_t, time, side="right") - 1, 0, last)
+        tau = time - self.knots_t[i]
         if self._step:
             s = self.knots_s[i] + self.speeds[i] * tau
         else:
@@ -144,9 +144,9 @@ class Timing:
         Returns:
             The arc length after the step [m], never below ``s`` and never past ``length``.
         """
-        s = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
-        target = self.time_at(s) + np.asarray(alpha, dtype=float) * dt
-        return np.maximum(self.s_at(target), s)
+        arc = np.clip(np.asarray(s, dtype=float), 0.0, self.length)
+        target = self.time_at(arc) + np.asarray(alpha, dtype=float) * dt
+        return np.maximum(self.s_at(target), arc)
 
 
 def constant_timing(length: float, sdot_hat: float) -> Timing:
@@ -158,9 +158,9 @@ def constant_timing(length: float, sdot_hat: float) -> Timing:
     return Timing(
         kind="constant",
         length=length,
-        knots_s=[0.0, length],
-        knots_t=[0.0, length / sdot_hat],
-        speeds=[sdot_hat, sdot_hat],
+        knots_s=np.array([0.0, length]),
+        knots_t=np.array([0.0, length / sdot_hat]),
+        speeds=np.array([sdot_hat, sdot_hat]),
         parameters={"sdot_hat": sdot_hat},
     )
 
@@ -172,7 +172,8 @@ def csv_timing(sample_s: npt.ArrayLike, sample_t: npt.ArrayLike) -> Timing:
     sample_t[0]`` exactly.
     """
     s = np.asarray(sample_s, dtype=float)
-    t = np.asarray(sample_t, dtype=float) - float(sample_t[0])
+    t = np.asarray(sample_t, dtype=float)
+    t = t - t[0]
     if len(s) != len(t) or len(s) < 2:
         raise TrajectoryError("need the same number (>= 2) of samples and times", field="t")
     dt = np.diff(t)
@@ -232,7 +233,9 @@ def toppra_timing(
                 field=f"timing.{name}",
             )
 
-    intervals = int(np.clip(np.ceil(path.length / GRID_SPACING), MIN_GRID_INTERVALS, MAX_GRID_INTERVALS))
+    intervals = int(
+        np.clip(np.ceil(path.length / GRID_SPACING), MIN_GRID_INTERVALS, MAX_GRID_INTERVALS)
+    )
     grid = np.union1d(np.linspace(0.0, path.length, intervals + 1), path.waypoint_s)
     grid = grid[np.concatenate([[True], np.diff(grid) > 1e-9 * path.length])]
     grid[-1] = path.length

@@ -16,7 +16,14 @@ from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (
+    BaseModel,
+    ConfigDict,
+    Field,
+    ValidationError,
+    field_validator,
+    model_validator,
+)
 
 from ssmcheck.errors import TrajectoryError
 from ssmcheck.path.ik import pose_error, solve_ik
@@ -60,8 +67,6 @@ class PathModel(_Strict):
     def _one_source(self) -> PathModel:
         if (self.waypoints is None) == (self.csv is None):
             raise ValueError("give exactly one of 'waypoints' or 'csv'")
-        if self.waypoints is not None and len(self.waypoints) < 2:
-            raise ValueError("need at least 2 waypoints")
         return self
 
 
@@ -98,7 +103,7 @@ TimingModel = Annotated[
 class TrajectoryFileModel(_Strict):
     """Top level of a trajectory YAML file."""
 
-    version: Literal[1] = FORMAT_VERSION
+    version: Literal[1] = 1
     name: str | None = None
     description: str | None = None
     task_frame: str
@@ -124,15 +129,30 @@ class TrajectoryFileModel(_Strict):
                 raise ValueError(f"entry {i} is {item}, not a finite number")
         return [float(v) for v in value]
 
-    @model_validator(mode="after")
-    def _consistent(self) -> TrajectoryFileModel:
-        if self.ik_seed is not None and self.q0 != "ik":
-            raise ValueError("ik_seed is only used with q0: ik")
-        if self.timing is None and self.path.csv is None:
-            raise ValueError("timing is required for a waypoint path (kind: constant or toppra)")
-        if isinstance(self.timing, CsvTimingModel) and self.path.csv is None:
-            raise ValueError("timing kind 'csv' needs path.csv")
-        return self
+
+def _check_consistency(path: Path, spec: TrajectoryFileModel) -> None:
+    """Rules across fields (kept out of pydantic so that errors name the right field)."""
+    if spec.ik_seed is not None and spec.q0 != "ik":
+        raise TrajectoryError(
+            "ik_seed is only used with q0: ik",
+            file=path,
+            field="ik_seed",
+            fix="remove ik_seed, or write q0: ik",
+        )
+    if spec.timing is None and spec.path.csv is None:
+        raise TrajectoryError(
+            "required for a waypoint path",
+            file=path,
+            field="timing",
+            fix="add timing: {kind: constant, sdot_hat: ...} or {kind: toppra, ...}",
+        )
+    if isinstance(spec.timing, CsvTimingModel) and spec.path.csv is None:
+        raise TrajectoryError(
+            "timing kind 'csv' needs a timed CSV path (path.csv)",
+            file=path,
+            field="timing.kind",
+            fix="use kind: constant or toppra for waypoints",
+        )
 
 
 # --------------------------------------------------------------------------- value type
@@ -249,27 +269,38 @@ class _UniqueKeyLoader(yaml.SafeLoader):
     """SafeLoader that refuses duplicated mapping keys instead of keeping the last one."""
 
 
+class _DuplicateKeyError(yaml.constructor.ConstructorError):
+    def __init__(self, key: Any, first: yaml.Mark, again: yaml.Mark) -> None:
+        super().__init__(None, None, f"duplicated key {key!r}", again)
+        self.key = key
+        self.first_line = first.line + 1
+
+
 def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
-    seen: set[Any] = set()
+    seen: dict[Any, yaml.Mark] = {}
     for key_node, _ in node.value:
         key = loader.construct_object(key_node, deep=deep)
         if key in seen:
-            mark = key_node.start_mark
-            raise yaml.constructor.ConstructorError(
-                None, None, f"duplicated key {key!r} (line {mark.line + 1})", mark
-            )
-        seen.add(key)
+            raise _DuplicateKeyError(key, seen[key], key_node.start_mark)
+        seen[key] = key_node.start_mark
     return loader.construct_mapping(node, deep=deep)
 
 
-_UniqueKeyLoader.add_constructor(
-    yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping
-)
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
 
 
 def _read_yaml(path: Path, text: str) -> dict:
     try:
         document = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
+    except _DuplicateKeyError as error:
+        mark = error.problem_mark
+        raise TrajectoryError(
+            f"duplicated key {error.key!r} (first at line {error.first_line}); YAML would keep "
+            "only the last",
+            file=path,
+            field=f"line {mark.line + 1}, column {mark.column + 1}",
+            fix="keep one of them",
+        ) from error
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else None
@@ -277,6 +308,10 @@ def _read_yaml(path: Path, text: str) -> dict:
         raise TrajectoryError(
             f"invalid YAML: {problem}", file=path, field=where, fix="fix the YAML syntax there"
         ) from error
+    if document is None:
+        raise TrajectoryError(
+            "the file is empty", file=path, fix="see trajectories/README.md for the format"
+        )
     if not isinstance(document, dict):
         raise TrajectoryError(
             f"expected a mapping of keys at the top level, got {type(document).__name__}",
@@ -302,7 +337,7 @@ def _field_name(loc: tuple) -> str:
 
 def _allowed_keys(loc: tuple, document: dict) -> list[str]:
     """Keys valid at the mapping that holds ``loc[-1]``."""
-    model: type[BaseModel] = TrajectoryFileModel
+    model: Any = TrajectoryFileModel
     parent = [p for p in loc[:-1] if not isinstance(p, int)]
     for key in parent:
         if key in ("constant", "toppra", "csv"):
@@ -495,6 +530,56 @@ def _rethrow(error: TrajectoryError, path: Path, field: str | None = None) -> Tr
     return TrajectoryError(error.problem, file=path, field=field or error.field, fix=error.fix)
 
 
+def _waypoint_arrays(
+    path: Path, waypoints: list[WaypointModel]
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Positions ``(k, 3)`` [m] and normalised quaternions ``(k, 4)`` (or None) of waypoints."""
+    positions = np.array([w.position for w in waypoints], dtype=float)
+    given = [w.orientation is not None for w in waypoints]
+    if not any(given):
+        return positions, None
+    if not all(given):
+        i = given.index(not given[0])
+        raise TrajectoryError(
+            "some waypoints have an orientation and others do not",
+            file=path,
+            field=f"path.waypoints[{i}].orientation",
+            fix="give an orientation on every waypoint or on none",
+        )
+    quaternions = np.array([w.orientation for w in waypoints], dtype=float)
+    try:
+        return positions, check_quaternions(quaternions, "path.waypoints")
+    except TrajectoryError as error:
+        row = (error.field or "").removeprefix("path.waypoints")
+        raise _rethrow(error, path, f"path.waypoints{row}.orientation") from error
+
+
+def _build_timing(
+    path: Path,
+    spec: ConstantTimingModel | ToppraTimingModel | CsvTimingModel | None,
+    task_path: TaskPath,
+    csv_times: np.ndarray | None,
+) -> Timing:
+    """The nominal timing the file asks for (a CSV path defaults to its own times)."""
+    try:
+        if isinstance(spec, ConstantTimingModel):
+            return constant_timing(task_path.length, spec.sdot_hat)
+        if isinstance(spec, ToppraTimingModel):
+            return toppra_timing(
+                task_path,
+                max_speed=spec.max_speed,
+                max_acceleration=spec.max_acceleration,
+                max_angular_speed=spec.max_angular_speed,
+                max_angular_acceleration=spec.max_angular_acceleration,
+                start_speed=spec.start_speed,
+                end_speed=spec.end_speed,
+            )
+        assert csv_times is not None  # guaranteed by _check_consistency
+        return csv_timing(task_path.waypoint_s, csv_times)
+    except TrajectoryError as error:
+        raise _rethrow(error, path) from error
+
+
 def load_trajectory(path: str | Path) -> TaskTrajectory:
     """Load and validate a trajectory YAML file (and the CSV it references).
 
@@ -519,32 +604,15 @@ def load_trajectory(path: str | Path) -> TaskTrajectory:
         spec = TrajectoryFileModel.model_validate(document)
     except ValidationError as error:
         raise _validation_error(path, error, document) from error
+    _check_consistency(path, spec)
 
-    csv_path = csv_sha = csv_times = None
+    csv_path: Path | None = None
+    csv_sha: str | None = None
+    csv_times: np.ndarray | None = None
     if spec.path.waypoints is not None:
-        positions = np.array([w.position for w in spec.path.waypoints], dtype=float)
-        given = [w.orientation is not None for w in spec.path.waypoints]
-        if any(given) and not all(given):
-            i = given.index(not given[0])
-            raise TrajectoryError(
-                "some waypoints have an orientation and others do not",
-                file=path,
-                field=f"path.waypoints[{i}].orientation",
-                fix="give an orientation on every waypoint or on none",
-            )
-        quaternions = (
-            np.array([w.orientation for w in spec.path.waypoints], dtype=float)
-            if all(given)
-            else None
-        )
-        if quaternions is not None:
-            try:
-                quaternions = check_quaternions(quaternions, "path.waypoints")
-            except TrajectoryError as error:
-                row = error.field.removeprefix("path.waypoints")
-                raise _rethrow(error, path, f"path.waypoints{row}.orientation") from error
+        positions, quaternions = _waypoint_arrays(path, spec.path.waypoints)
     else:
-        csv_path = path.parent / spec.path.csv
+        csv_path = path.parent / str(spec.path.csv)
         csv_times, positions, quaternions, csv_sha = _read_csv(csv_path, "path.csv")
     if spec.kind == "pose" and quaternions is None:
         raise TrajectoryError(
@@ -559,25 +627,7 @@ def load_trajectory(path: str | Path) -> TaskTrajectory:
     except TrajectoryError as error:
         where = f"{error.field} (from {csv_path.name})" if csv_path else error.field
         raise _rethrow(error, path, where) from error
-
-    timing_spec = spec.timing or CsvTimingModel(kind="csv")
-    try:
-        if isinstance(timing_spec, ConstantTimingModel):
-            timing = constant_timing(task_path.length, timing_spec.sdot_hat)
-        elif isinstance(timing_spec, ToppraTimingModel):
-            timing = toppra_timing(
-                task_path,
-                max_speed=timing_spec.max_speed,
-                max_acceleration=timing_spec.max_acceleration,
-                max_angular_speed=timing_spec.max_angular_speed,
-                max_angular_acceleration=timing_spec.max_angular_acceleration,
-                start_speed=timing_spec.start_speed,
-                end_speed=timing_spec.end_speed,
-            )
-        else:
-            timing = csv_timing(task_path.waypoint_s, csv_times)
-    except TrajectoryError as error:
-        raise _rethrow(error, path) from error
+    timing = _build_timing(path, spec.timing, task_path, csv_times)
 
     q0 = ik_seed = None
     if spec.q0 != "ik":

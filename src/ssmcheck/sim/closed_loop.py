@@ -49,6 +49,7 @@ def run_closed_loop(
     n = robot.nq
     dt = problem.dt
     labels = capsule_labels(robot.capsules)
+    controller.segment_names = tuple(human.segments)
     q = np.array(q0, dtype=float)
     s = 0.0
     rows: list[dict] = []

@@ -26,6 +26,7 @@ def __getattr__(name: str):
         return getattr(verifier, name)
     raise AttributeError(f"module 'ssmcheck.verify' has no attribute {name!r}")
 
+
 __all__ = [
     "CHECKS",
     "CheckOutcome",

@@ -20,6 +20,7 @@ Tolerances (fixed, not configurable; they only absorb floating-point rounding):
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -63,7 +64,8 @@ class Finding:
         value, bound: (V,) the violating value and its bound.
         link: per violation, joint or capsule label ("" where it does not apply).
         human: per violation, human segment ("" where it does not apply).
-        detail: per violation, a short text.
+        detail: per violation, a short text (or a function of the violation's index, for
+            checks with very many violations).
     """
 
     name: str
@@ -75,7 +77,7 @@ class Finding:
     bound: np.ndarray = field(default_factory=lambda: np.zeros(0))
     link: tuple[str, ...] = ()
     human: tuple[str, ...] = ()
-    detail: tuple[str, ...] = ()
+    detail: tuple[str, ...] | Callable[[int], str] = ()
 
 
 def _worst(margins: np.ndarray) -> float:

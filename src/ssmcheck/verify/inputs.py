@@ -268,6 +268,14 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
     if meta.trajectory_csv is not None:
         checker.file("trajectory_csv", meta.trajectory_csv)
     trajectory = load_trajectory(trajectory_path)
+    if trajectory.task_frame != meta.task_frame:
+        raise RunFileError(
+            f"the trajectory's task frame {trajectory.task_frame!r} is not the run's "
+            f"{meta.task_frame!r}",
+            file=where,
+            field="metadata.task_frame",
+            fix="verify the run against the trajectory it was made with",
+        )
     human_path = checker.file("human", meta.human)
     human = load_human_trace(human_path, **meta.human_options)
 

@@ -111,9 +111,7 @@ def capsule_segments(
     return P0, P1
 
 
-def point_velocity(
-    kin: RunKinematics, joint_index: np.ndarray, points: np.ndarray
-) -> np.ndarray:
+def point_velocity(kin: RunKinematics, joint_index: np.ndarray, points: np.ndarray) -> np.ndarray:
     """Velocity of points fixed to the capsules' links [m/s].
 
     Args:

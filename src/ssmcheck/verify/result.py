@@ -121,4 +121,5 @@ class VerificationResult:
     series: Series | None = None
     messages: tuple[str, ...] = field(default=())  # warnings, the ERROR reason
     inputs: dict[str, str] = field(default_factory=dict)  # role -> path
-    tolerances: dict[str, float] = field(default_factory=dict)  # tol_p [m], tol_o [rad], tol_v [m/s]
+    # tolerances the checks used: tol_p [m], tol_o [rad], tol_v [m/s]
+    tolerances: dict[str, float] = field(default_factory=dict)

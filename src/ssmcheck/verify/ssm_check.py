@@ -188,7 +188,9 @@ def evaluate_ssm(
                 )
     violations = np.concatenate(found) if found else np.zeros((0, 3), dtype=int)
     violation_values = np.concatenate(values) if values else np.zeros((0, 4))
-    per_sample = np.where(np.isnan(distance), np.inf, distance).min(axis=1) if R else np.full(K, np.inf)
+    per_sample = (
+        np.where(np.isnan(distance), np.inf, distance).min(axis=1) if R else np.full(K, np.inf)
+    )
     closest = int(np.argmin(per_sample)) if np.isfinite(per_sample).any() else -1
     return SsmEvaluation(
         checked=checked,

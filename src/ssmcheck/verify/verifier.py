@@ -122,11 +122,18 @@ def _robot_capsules(inputs: VerifierInputs) -> tuple[RobotCapsules, tuple[int, .
 
 
 def _ssm_finding(
-    ev: SsmEvaluation, t: np.ndarray, labels: tuple[str, ...], segments: tuple[str, ...], tol_v
+    ev: SsmEvaluation, labels: tuple[str, ...], segments: tuple[str, ...], tol_v: float
 ) -> C.Finding:
     k, i, j = ev.violations.T if ev.violations.size else (np.zeros(0, dtype=int),) * 3
     v_rh, v_max, d, v_h = ev.violation_values.T if ev.violation_values.size else (np.zeros(0),) * 4
     margins = ev.margin[ev.checked]
+
+    def detail(x: int) -> str:
+        return (
+            f"d = {d[x]:.4g} m, v_h = {v_h[x]:.4g} m/s, v_max = {v_max[x]:.4g} m/s, "
+            f"v_rh = {v_rh[x]:.4g} m/s"
+        )
+
     return C.Finding(
         name="ssm",
         unit="m/s",
@@ -137,18 +144,23 @@ def _ssm_finding(
         bound=v_max + tol_v,
         link=tuple(labels[x] for x in i),
         human=tuple(segments[x] for x in j),
-        detail=tuple(
-            f"d = {a:.4g} m, v_h = {b:.4g} m/s, v_max = {c:.4g} m/s, v_rh = {e:.4g} m/s"
-            for a, b, c, e in zip(d, v_h, v_max, v_rh, strict=True)
-        ),
+        detail=detail,
     )
 
 
 def _outcome(f: C.Finding, t: np.ndarray) -> tuple[CheckOutcome, list[Violation], int]:
-    """CheckOutcome of a finding, its listed violations and how many were not listed."""
+    """CheckOutcome of a finding, its listed violations and how many were not listed.
+
+    The first :data:`MAX_LISTED` violations in time are listed, and the worst one always.
+    """
     n = int(f.k.size)
     margins = f.bound - f.value
-    violations = [
+    describe = f.detail if callable(f.detail) else f.detail.__getitem__
+    worst_index = int(np.argmin(np.where(np.isnan(margins), -np.inf, margins))) if n else -1
+    chosen = list(range(min(n, MAX_LISTED)))
+    if worst_index >= MAX_LISTED:
+        chosen.append(worst_index)
+    listed = [
         Violation(
             check=f.name,
             t=float(t[f.k[x]]),
@@ -157,24 +169,16 @@ def _outcome(f: C.Finding, t: np.ndarray) -> tuple[CheckOutcome, list[Violation]
             margin=float(margins[x]),
             link=f.link[x],
             human_segment=f.human[x],
-            detail=f.detail[x],
+            detail=describe(x),
         )
-        for x in range(n)
+        for x in chosen
     ]
-    worst = None
-    if n:
-        order = np.where(np.isnan(margins), -np.inf, margins)
-        worst = violations[int(np.argmin(order))]
-    listed = violations[:MAX_LISTED]
-    if worst is not None and worst not in listed:
-        listed.append(worst)
+    worst = listed[chosen.index(worst_index)] if n else None
     outcome = CheckOutcome(
         name=f.name,
         samples_checked=f.samples_checked,
         violations=n,
-        worst_margin=(
-            float(worst.margin) if worst is not None else float(f.worst_margin)
-        ),
+        worst_margin=float(worst.margin) if worst is not None else float(f.worst_margin),
         worst=worst,
         unit=f.unit,
     )
@@ -190,12 +194,10 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     dt = float(meta.dt)
     joints = tuple(meta.joint_names)
 
-    t = _column(run, "t")
-    s = _column(run, "s")
-    alpha = _column(run, "alpha")
-    q = np.column_stack([_column(run, f"q.{j}") for j in joints])
-    u = np.column_stack([_column(run, f"u.{j}") for j in joints])
     numeric = {c: _column(run, c) for c in required_columns(list(joints)) if c != "solver_status"}
+    t, s, alpha = numeric["t"], numeric["s"], numeric["alpha"]
+    q = np.column_stack([numeric[f"q.{j}"] for j in joints])
+    u = np.column_stack([numeric[f"u.{j}"] for j in joints])
     nonfinite = _nonfinite_cells(run, numeric)
     finite = (
         np.isfinite(t)
@@ -263,9 +265,7 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
         inputs.params,
     )
     segments = tuple(inputs.human.segments)
-    findings.append(
-        _ssm_finding(ev, t, capsules.labels, segments, inputs.params.tol_v)
-    )
+    findings.append(_ssm_finding(ev, capsules.labels, segments, inputs.params.tol_v))
     findings.append(C.human_unknown_stopped(u, alpha, np.asarray(human.known, bool), finite))
 
     # progress, limits, log
@@ -305,7 +305,9 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
         messages.append(f"human unknown (tracking gap) for {unknown_time:.3g} s of the run")
 
     final_s = s[-1]
-    complete = meta.status == "complete" and np.isfinite(final_s) and final_s >= s_max - COMPLETE_TOL
+    complete = (
+        meta.status == "complete" and np.isfinite(final_s) and final_s >= s_max - COMPLETE_TOL
+    )
     if any(o.violations for o in outcomes):
         verdict = Verdict.FAIL
     elif not complete:

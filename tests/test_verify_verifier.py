@@ -387,3 +387,32 @@ def test_pose_task_orientation_error_is_caught(folder):
     r = verify_run(bad.path)
     assert failed(r) == {"path_orientation"}
     assert outcome(r, "path_orientation").worst.value == pytest.approx(0.02, abs=1e-4)
+
+
+def test_many_violations_are_counted_all_and_listed_capped(folder, monkeypatch):
+    """With the listing capped at 3, the ssm outcome still counts every violation, lists the
+    first 3 in time plus the worst, and says so in a message."""
+    from ssmcheck.verify import verifier
+
+    path = build_run(folder, human=FRONT, name="front_capped.parquet").path
+    full = verify_run(path)
+    monkeypatch.setattr(verifier, "MAX_LISTED", 3)
+    capped = verify_run(path)
+    count = outcome(full, "ssm").violations
+    assert outcome(capped, "ssm").violations == count > 4
+    listed = [v for v in capped.violations if v.check == "ssm"]
+    assert len(listed) == 4 and outcome(capped, "ssm").worst in listed
+    assert outcome(capped, "ssm").worst == outcome(full, "ssm").worst
+    assert any("first 3" in m for m in capped.messages)
+
+
+def test_nobody_in_the_cell(folder, clean):
+    """A human file with no segments (nobody there): every sample checked, PASS, no
+    separation to report."""
+    empty = folder / "nobody.csv"
+    empty.write_text("t\n0.0\n10.0\n", encoding="utf-8")
+    run = HandRun(folder / "nobody.parquet", clean.table, clean.metadata, clean.trajectory, empty)
+    r = verify_run(run.write(human=InputFile(path=str(empty), sha256=sha256(empty))))
+    assert r.verdict is Verdict.PASS
+    assert outcome(r, "ssm").samples_checked == len(clean.table)
+    assert np.isnan(r.summary.min_separation)

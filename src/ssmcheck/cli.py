@@ -70,10 +70,11 @@ def main() -> None:
         typer.echo("aborted", err=True)
         sys.exit(130)
     except Exception as error:  # noqa: BLE001 - the last line of defence: no traceback
-        import click
-
-        if isinstance(error, click.exceptions.ClickException):
-            error.show()
+        # Usage errors of the command-line parser (click, vendored by recent typer) know how
+        # to show themselves and carry their exit code (2).
+        show = getattr(error, "show", None)
+        if callable(show) and isinstance(getattr(error, "exit_code", None), int):
+            show()
             sys.exit(error.exit_code)
         typer.echo(f"internal error: {type(error).__name__}: {error}", err=True)
         sys.exit(EXIT_INTERNAL)

@@ -65,7 +65,15 @@ class MpcSettings:
 
         if self.horizon < 1:
             raise ProjectError("horizon must be >= 1", field="mpc.horizon")
-        for name in ("W_alpha", "W_u", "W_beta", "path_check_tol", "slack_weight", "slack_linear", "check_tol"):
+        for name in (
+            "W_alpha",
+            "W_u",
+            "W_beta",
+            "path_check_tol",
+            "slack_weight",
+            "slack_linear",
+            "check_tol",
+        ):
             if not getattr(self, name) > 0:
                 raise ProjectError(f"{name} must be > 0", field=f"mpc.{name}")
         if self.human_margin < 0:

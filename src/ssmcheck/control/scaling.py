@@ -3,8 +3,8 @@
 Both follow the path with the minimum-norm joint velocity
 ``qdot_nom = J_T^+(q) (x'_des(s) sdot_hat + K_p e)`` — no use of redundancy — and scale it
 by one factor: ``u = alpha qdot_nom``. The baseline takes the largest ``alpha`` in [0, 1] with
-``alpha n_rh J_c qdot_nom <= v_max`` for every robot x human capsule pair and within the
-joint limits; the nominal controller ignores the human (it gives the nominal execution time).
+``alpha n_rh J_c qdot_nom <= v_max`` for every robot x human capsule pair (the human
+predicted to ``t`` at constant velocity, as the NMPC's stage 0) and within the joint limits; the nominal controller ignores the human (it gives the nominal execution time).
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from ssmcheck.control.linearisation import Lineariser
 from ssmcheck.control.nmpc import human_segment_names
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.ssm_geometry import pair_geometry
-from ssmcheck.human import HumanCapsules
+from ssmcheck.human import HumanCapsules, predict
 
 
 class ScalingController:
@@ -61,6 +61,7 @@ class ScalingController:
         pairs: tuple[PairLog, ...] = ()
         S_h = human.radius.shape[-1] if human.radius.ndim == 2 else 0
         if S_h and len(self.robot_radius):
+            human = predict(human, np.array([t]))  # constant velocity over the latency
             geometry = pair_geometry(
                 lin.capsule_p0[0],
                 lin.capsule_p1[0],

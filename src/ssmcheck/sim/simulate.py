@@ -56,9 +56,9 @@ def build_controller(problem: ControlProblem, name: str, mpc: MpcSettings):
     if name == "mpc":
         return NmpcController(problem, mpc)
     if name == "scaling":
-        return ScalingController(problem, K_p=mpc.K_p)
+        return ScalingController(problem)
     if name == "nominal":
-        return ScalingController(problem, K_p=mpc.K_p, respect_human=False)
+        return ScalingController(problem, respect_human=False)
     raise UsageError(
         f"unknown controller {name!r}", field="--controller", fix=f"use {', '.join(CONTROLLERS)}"
     )

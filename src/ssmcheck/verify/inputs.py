@@ -240,10 +240,18 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
     capsule_spec: str | Path = "fit"
     if meta.capsules_file is not None:
         capsule_spec = checker.file("capsules_file", meta.capsules_file)
-    limits = {
-        joint: JointLimit(**{k: float(v) for k, v in override.items()})
-        for joint, override in meta.limit_overrides.items()
-    }
+    try:
+        limits = {
+            joint: JointLimit(**{k: float(v) for k, v in override.items()})
+            for joint, override in meta.limit_overrides.items()
+        }
+    except (TypeError, ValueError) as error:
+        raise RunFileError(
+            f"unusable limit override ({error})",
+            file=where,
+            field="metadata.limit_overrides",
+            fix="each joint maps to {lower, upper, velocity} numbers",
+        ) from error
     base_pose = np.asarray(meta.base_pose, dtype=float)
     robot = load_robot(
         urdf,
@@ -277,7 +285,14 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
             fix="verify the run against the trajectory it was made with",
         )
     human_path = checker.file("human", meta.human)
-    human = load_human_trace(human_path, **meta.human_options)
+    try:
+        human = load_human_trace(human_path, **meta.human_options)
+    except TypeError as error:  # an option load_human_trace does not know
+        raise RunFileError(
+            f"unusable human options {sorted(meta.human_options)} ({error})",
+            file=where,
+            field="metadata.human_options",
+        ) from error
 
     tolerances = _tolerances(meta, where, messages)
     params = cell.ssm.parameters()

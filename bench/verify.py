@@ -24,11 +24,9 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from verify_fixtures import (  # noqa: E402
-    DT,
-    build_run,
-    write_segments_csv,
-)
+from verify_fixtures import DT, build_run, sha256, write_segments_csv  # noqa: E402
+
+from ssmcheck.sim.run_file import InputFile  # noqa: E402
 
 SPEED = 0.005  # [m/s] 0.30 m in 60 s
 DURATION = 66.0  # [s] human recording (longer than the run)
@@ -117,10 +115,6 @@ def main() -> None:
         run = build_run(folder, speed=SPEED, name="hand_60s.parquet")
         built = time.perf_counter() - start
         run.human.unlink()  # the run must name the 9-capsule human: rewrite its metadata
-        from verify_fixtures import sha256
-
-        from ssmcheck.sim.run_file import InputFile
-
         run.write(human=InputFile(path=str(human), sha256=sha256(human)))
         samples = len(run.table)
         print(f"hand-made run: {samples} samples, {samples * DT:.1f} s, built in {built:.2f} s")

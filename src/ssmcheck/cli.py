@@ -60,7 +60,8 @@ _register()
 def main() -> None:
     """Console-script entry point: run the app, turn errors into exit codes."""
     try:
-        app(standalone_mode=False)
+        # Without standalone mode, click returns (not raises) the code of typer.Exit.
+        code = app(standalone_mode=False)
     except SsmcheckError as error:
         typer.echo(f"error: {error}", err=True)
         sys.exit(error.exit_code)
@@ -78,4 +79,4 @@ def main() -> None:
             sys.exit(error.exit_code)
         typer.echo(f"internal error: {type(error).__name__}: {error}", err=True)
         sys.exit(EXIT_INTERNAL)
-    sys.exit(0)
+    sys.exit(code if isinstance(code, int) else 0)

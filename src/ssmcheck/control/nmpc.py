@@ -23,7 +23,9 @@ started by shifting, solved with HPIPM (robust mode) through ``casadi.conic`` wi
 structure given explicitly. The QP's status and the executed step (speeds, joint limits, true
 path error from pinocchio, every SSM pair) are checked on every step; a failure retries once
 from a cold guess, then returns the safe stop ``u = 0, alpha = 0`` with the reason.
-``solver="ipopt"`` solves the same problem to convergence with IPOPT as the reference.
+``solver="ipopt"`` is the reference full solve: the same NLP solved to convergence by
+Gauss–Newton SQP (re-linearising until the step is below ``sqp_step_tol``), each subproblem
+solved by IPOPT.
 """
 
 from __future__ import annotations
@@ -57,7 +59,9 @@ class MpcSettings:
     slack_weight: float = 1e5  # [s^2/m^2] quadratic weight of the SSM slack (stages >= 1)
     slack_linear: float = 1e3  # [s/m] linear weight of the SSM slack
     human_margin: float = 0.0  # [m] added to human radii by the controller (robustness)
-    solver: Literal["rti", "ipopt"] = "rti"
+    solver: Literal["rti", "ipopt"] = "rti"  # ipopt: full solve (SQP to convergence)
+    max_sqp_iterations: int = 30  # [-] full solve only
+    sqp_step_tol: float = 1e-8  # [rad/s] full solve: stop when the step is this small
     check_tol: float = 1e-6  # tolerance of the stage-0 constraint check [m/s]
 
     def __post_init__(self) -> None:
@@ -169,9 +173,33 @@ class NmpcController:
         return layout
 
     def _solve(self, t: float, q: np.ndarray, s: float, human: HumanCapsules):
+        """RTI: one SQP step from the shifted guess. IPOPT reference: SQP to convergence."""
+        n = self.n
+        U, A, B = self._initial_guess(q, s)
+        full = self.settings.solver == "ipopt"
+        iterations = self.settings.max_sqp_iterations if full else 1
+        for _ in range(iterations):
+            W, status, lin, geometry = self._sqp_step(t, q, s, human, U, A, B)
+            if status != STATUS_OK:
+                self._guess_U = None
+                return None, 0.0, status, ()
+            U_new, A_new, B_new = W[:, :n], np.clip(W[:, n], 0, 1), np.clip(W[:, n + 2], 0, 1)
+            step = max(np.max(np.abs(U_new - U)), np.max(np.abs(A_new - A)))
+            U, A, B = U_new, A_new, B_new
+            if step < self.settings.sqp_step_tol:
+                break
+        u0, alpha0 = U[0].copy(), float(A[0])
+        status, pairs_log = self._check_stage0(q, s, u0, alpha0, lin, geometry, human)
+        if status != STATUS_OK:
+            self._guess_U = None
+            return None, 0.0, status, ()
+        self._guess_U, self._guess_alpha, self._guess_beta = U.copy(), A.copy(), B.copy()
+        return u0, alpha0, STATUS_OK, pairs_log
+
+    def _sqp_step(self, t, q, s, human, U, A, B):
+        """Linearise at the guess, build the QP, solve it: ``(W, status, lin, geometry)``."""
         p, st = self.problem, self.settings
         N, n, m, dt = self.N, self.n, self.m, p.dt
-        U, A, B = self._initial_guess(q, s)
         Q, S = self._rollout(q, s, U, A)
         lin = self.lineariser.evaluate(Q, np.vstack([U, U[-1:]]))
         S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
@@ -249,18 +277,8 @@ class NmpcController:
         qp.set_bounds(q, s)
         solution, status = layout.solve(qp, np.concatenate([Q[:N], U], axis=1), A, Q, S)
         if status != STATUS_OK:
-            self._guess_U = None
-            return None, 0.0, status, ()
-        W = solution["w"]
-        u0, alpha0 = W[0, :n].copy(), float(np.clip(W[0, n], 0.0, 1.0))
-        status, pairs_log = self._check_stage0(q, s, u0, alpha0, lin, geometry, human)
-        if status != STATUS_OK:
-            self._guess_U = None
-            return None, 0.0, status, ()
-        self._guess_U = W[:, :n].copy()
-        self._guess_alpha = np.clip(W[:, n], 0.0, 1.0)
-        self._guess_beta = np.clip(W[:, n + 2], 0.0, 1.0)
-        return u0, alpha0, STATUS_OK, pairs_log
+            return None, status, lin, geometry
+        return solution["w"], STATUS_OK, lin, geometry
 
     def _check_stage0(self, q, s, u0, alpha0, lin, geometry, human):
         """Never trust a QP step blindly: re-check the executed command's constraints."""
@@ -507,7 +525,7 @@ class _QpLayout:
         return {"w": W}
 
     def _solve_ipopt(self, qp: _QpMatrices, z0: np.ndarray):
-        """Reference: the same QP data solved by IPOPT as an NLP (interior point, to tol)."""
+        """The SQP subproblem solved by IPOPT (interior point, tol 1e-10): reference solver."""
         if self.ipopt is None:
             z = ca.MX.sym("z", self.nz)
             a = ca.MX.sym("a", self.A_sparsity)

@@ -6,12 +6,12 @@ Reports (``ssmcheck.report``) render these; nothing here computes anything.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import Enum
+from enum import StrEnum
 
 import numpy as np
 
 
-class Verdict(str, Enum):
+class Verdict(StrEnum):
     """Outcome of verifying one run (SPEC §7)."""
 
     PASS = "PASS"  # every sample checked, no violation, task complete

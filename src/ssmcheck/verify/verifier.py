@@ -8,7 +8,7 @@ progress, the joint limits, the consistency of the log and "human unknown => rob
 (:mod:`.checks`). Logged ``d``, ``v_max`` and ``v_rh`` columns are never read.
 
 Verdict: FAIL when any check found a violation; otherwise INCOMPLETE when the run's status is
-not ``complete`` or the final ``s`` is short of ``s_max`` by more than 1e-9 m; otherwise PASS.
+not ``complete`` or the final ``s`` is short of ``s_max`` by more than 1e-6 m; otherwise PASS.
 A run that cannot be verified (unreadable, zero samples, inputs missing or changed, another
 robot) raises :class:`~ssmcheck.errors.RunFileError` (or the input's own
 :class:`~ssmcheck.errors.InputError`); :func:`error_result` turns such an error into an ERROR
@@ -25,7 +25,7 @@ from ssmcheck.errors import RunFileError, SsmcheckError
 from ssmcheck.sim.run_file import Run, read_run, required_columns
 from ssmcheck.verify import checks as C
 from ssmcheck.verify.inputs import VerifierInputs, load_inputs
-from ssmcheck.verify.kinematics import run_kinematics
+from ssmcheck.verify.kinematics import RunKinematics, run_kinematics
 from ssmcheck.verify.result import (
     CHECKS,
     CheckOutcome,
@@ -39,7 +39,7 @@ from ssmcheck.verify.ssm_check import RobotCapsules, SsmEvaluation, evaluate_ssm
 
 __all__ = ["COMPLETE_TOL", "MAX_LISTED", "error_result", "verify_loaded", "verify_run"]
 
-COMPLETE_TOL = 1e-9  # [m] final s within this of s_max counts as complete
+COMPLETE_TOL = 1e-6  # [m] final s within a micrometre of s_max counts as complete
 MAX_LISTED = 10_000  # violations listed per check (all are counted; the worst is always listed)
 
 
@@ -185,6 +185,70 @@ def _outcome(f: C.Finding, t: np.ndarray) -> tuple[CheckOutcome, list[Violation]
     return outcome, listed, n - len(listed)
 
 
+def _path_findings(
+    inputs: VerifierInputs, s_eval: np.ndarray, kin: RunKinematics, finite: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, list[C.Finding]]:
+    """Desired positions, position errors and the path checks (position, orientation for
+    pose tasks, distance to the curve)."""
+    path = inputs.trajectory.path
+    tol_p, tol_o = inputs.tolerances["tol_p"], inputs.tolerances["tol_o"]
+    desired = np.asarray(path.position(s_eval), dtype=float)
+    path_error = np.linalg.norm(desired - kin.ee_position, axis=1)
+    path_error[~finite] = np.nan
+    findings = [
+        C.upper_bound_check(
+            "path_position", "m", path_error, tol_p, finite, "|x_des(s) - FK(q)| = {value:.4g} m"
+        )
+    ]
+    if path.kind == "pose":
+        angle = C.rotation_angle(np.asarray(path.orientation(s_eval), float), kin.ee_rotation)
+        findings.append(
+            C.upper_bound_check(
+                "path_orientation",
+                "rad",
+                angle,
+                tol_o,
+                finite,
+                "angle(R_des(s)^T R(q)) = {value:.4g} rad",
+            )
+        )
+    curve = np.full(s_eval.size, np.nan)
+    if finite.any():
+        curve[finite] = path.distance_to_curve(kin.ee_position[finite])
+    findings.append(
+        C.upper_bound_check(
+            "path_curve_distance",
+            "m",
+            curve,
+            tol_p,
+            finite,
+            "distance of the EE to the path curve = {value:.4g} m",
+        )
+    )
+    return desired, path_error, findings
+
+
+def _motion_findings(inputs, t, s, s_eval, alpha, q, u, finite, nonfinite) -> list[C.Finding]:
+    """Progress, joint limits and log consistency."""
+    robot, timing = inputs.robot, inputs.trajectory.timing
+    dt = float(inputs.run.metadata.dt)
+    s_max = float(inputs.trajectory.path.length)
+    sdot_hat = np.asarray(timing.sdot_hat(s_eval), dtype=float)
+    with np.errstate(invalid="ignore"):
+        s_next = np.column_stack(
+            [
+                np.where(finite, timing.advance(s_eval, np.where(finite, alpha, 0.0), dt), np.nan),
+                np.minimum(s_max, s + dt * alpha * sdot_hat),
+            ]
+        )
+    return [
+        C.s_monotonic(s, s_max, finite),
+        C.joint_position_limits(q, robot.q_min, robot.q_max, finite, robot.joint_names),
+        C.joint_velocity_limits(u, robot.qdot_max, finite, robot.joint_names),
+        C.log_consistency(t, s, alpha, q, u, s_next, dt, nonfinite, robot.joint_names),
+    ]
+
+
 def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     """Verify a run whose inputs are already loaded and checked (see :func:`verify_run`)."""
     run, meta, robot = inputs.run, inputs.run.metadata, inputs.robot
@@ -206,48 +270,12 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
         & np.all(np.isfinite(q), axis=1)
         & np.all(np.isfinite(u), axis=1)
     )
-    K = t.size
 
     capsules, joint_ids = _robot_capsules(inputs)
     kin = run_kinematics(robot.model, robot.task_frame_id, q, u, joint_ids)
 
-    # path
     s_eval = np.clip(np.where(np.isfinite(s), s, 0.0), 0.0, s_max)
-    desired = np.asarray(path_model.position(s_eval), dtype=float)
-    path_error = np.linalg.norm(desired - kin.ee_position, axis=1)
-    path_error[~finite] = np.nan
-    tol_p, tol_o = inputs.tolerances["tol_p"], inputs.tolerances["tol_o"]
-    findings = [
-        C.upper_bound_check(
-            "path_position", "m", path_error, tol_p, finite, "|x_des(s) - FK(q)| = {value:.4g} m"
-        )
-    ]
-    if path_model.kind == "pose":
-        R_des = np.asarray(path_model.orientation(s_eval), dtype=float)
-        angle = C.rotation_angle(R_des, kin.ee_rotation)
-        findings.append(
-            C.upper_bound_check(
-                "path_orientation",
-                "rad",
-                angle,
-                tol_o,
-                finite,
-                "angle(R_des(s)^T R(q)) = {value:.4g} rad",
-            )
-        )
-    curve = np.full(K, np.nan)
-    if finite.any():
-        curve[finite] = path_model.distance_to_curve(kin.ee_position[finite])
-    findings.append(
-        C.upper_bound_check(
-            "path_curve_distance",
-            "m",
-            curve,
-            tol_p,
-            finite,
-            "distance of the EE to the path curve = {value:.4g} m",
-        )
-    )
+    desired, path_error, findings = _path_findings(inputs, s_eval, kin, finite)
 
     # human
     t_eval = np.where(np.isfinite(t), t, np.nanmin(t) if np.isfinite(t).any() else 0.0)
@@ -268,19 +296,7 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     findings.append(_ssm_finding(ev, capsules.labels, segments, inputs.params.tol_v))
     findings.append(C.human_unknown_stopped(u, alpha, np.asarray(human.known, bool), finite))
 
-    # progress, limits, log
-    findings.append(C.s_monotonic(s, s_max, finite))
-    findings.append(C.joint_position_limits(q, robot.q_min, robot.q_max, finite, robot.joint_names))
-    findings.append(C.joint_velocity_limits(u, robot.qdot_max, finite, robot.joint_names))
-    sdot_hat = np.asarray(timing.sdot_hat(s_eval), dtype=float)
-    with np.errstate(invalid="ignore"):
-        s_next = np.column_stack(
-            [
-                np.where(finite, timing.advance(s_eval, np.where(finite, alpha, 0.0), dt), np.nan),
-                np.minimum(s_max, s + dt * alpha * sdot_hat),
-            ]
-        )
-    findings.append(C.log_consistency(t, s, alpha, q, u, s_next, dt, nonfinite, joints))
+    findings += _motion_findings(inputs, t, s, s_eval, alpha, q, u, finite, nonfinite)
 
     order = {name: i for i, name in enumerate(CHECKS)}
     findings.sort(key=lambda f: order[f.name])
@@ -302,7 +318,10 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
         )
     unknown_time = float(np.count_nonzero(~np.asarray(human.known, bool) & finite)) * dt
     if unknown_time > 0:
-        messages.append(f"human unknown (tracking gap) for {unknown_time:.3g} s of the run")
+        messages.append(
+            f"human unknown (long tracking gap or outside the recording) for "
+            f"{unknown_time:.3g} s of the run"
+        )
 
     final_s = s[-1]
     complete = (

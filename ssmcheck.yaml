@@ -1,0 +1,25 @@
+# ssmcheck project: the bundled default. `ssmcheck check` (no argument) runs this file when the
+# current folder has no ssmcheck.yaml of its own. Paths and globs are relative to this file.
+version: 1
+robot: panda                     # catalog name (ssmcheck robot list) or a URDF path
+cell:                            # ssmcheck.cell.CellSettings; lengths [m], times [s]
+  ssm:
+    a_max: 3.0                   # [m/s^2] maximum robot deceleration
+    T_r: 0.15                    # [s] reaction time (>= sensor latency + control period)
+    C: 0.05                      # [m] intrusion distance
+    Z_d: 0.05                    # [m] human position uncertainty
+    Z_r: 0.02                    # [m] robot position uncertainty
+  sensor_latency: 0.02           # [s]
+  control_period: 0.01           # [s]
+mpc:                             # ssmcheck.control.nmpc.MpcSettings
+  horizon: 8                     # N, as in the paper
+controllers: [mpc]
+scenarios:
+  - trajectories: [trajectories/reel_insertion_panda.yaml]
+    humans:
+      - human_traces/nobody.csv
+      - human_traces/elbow_hinder.csv
+      - human_traces/ee_hinder.csv
+    controller: mpc
+gate:
+  max_regression: 0.05           # [-] fail when an execution time grows by more than 5 %

@@ -210,6 +210,18 @@ def test_gate_cli_missing_baseline_exits_2_before_simulating(tmp_path):
     assert not (tmp_path / "r" / "runs").exists()
 
 
+def test_default_project_is_local_file_else_bundled(tmp_path, monkeypatch):
+    """Without PROJECT, ./ssmcheck.yaml is used when present, else the bundled default."""
+    from ssmcheck.commands.check import _project_path
+    from ssmcheck.project import bundled_project_path
+
+    monkeypatch.chdir(tmp_path)
+    assert _project_path(None) == bundled_project_path() == (REPO / "ssmcheck.yaml").resolve()
+    (tmp_path / "ssmcheck.yaml").write_text("robot: panda\n")
+    assert _project_path(None) == tmp_path / "ssmcheck.yaml"
+    assert _project_path(Path("other.yaml")) == Path("other.yaml")
+
+
 @pytest.mark.slow
 def test_check_end_to_end_on_a_tiny_project(tmp_path):
     """`ssmcheck check` on reel insertion x nobody: exit 0, PASS, all four reports written."""

@@ -13,7 +13,7 @@ from typer.testing import CliRunner
 from ssmcheck import cli
 
 REPO = Path(__file__).resolve().parents[1]
-RAW = REPO.parent / "shared" / "data" / "human-robot-animations"
+RAW = REPO / "human_traces" / "raw"
 PICKPLACE = RAW / "PickPlaceCloseHuman_0.csv"
 BUNDLED = REPO / "human_traces" / "handover_0.csv"
 runner = CliRunner()

@@ -16,7 +16,7 @@ from ssmcheck.human.transform import RigidTransform
 
 REPO = Path(__file__).resolve().parents[1]
 BUNDLED = REPO / "human_traces"
-RAW = REPO.parent / "shared" / "data" / "human-robot-animations"
+RAW = REPO / "human_traces" / "raw"
 PAIRS = {
     "handover_0.csv": "HumanRobotHandover_0.csv",
     "pickplace_close_0.csv": "PickPlaceCloseHuman_0.csv",

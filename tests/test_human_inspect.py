@@ -13,7 +13,7 @@ from numpy.testing import assert_allclose
 from ssmcheck.human.inspect import inspect_human_file, summarize_trace, union_length
 from ssmcheck.human.trace import HumanTrace
 
-RAW = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "human-robot-animations"
+RAW = Path(__file__).resolve().parents[1] / "human_traces" / "raw"
 
 
 def test_union_length_by_hand() -> None:

@@ -1,7 +1,7 @@
 """Tests of the Vicon Nexus "Objects" importer on the real recordings (ssmcheck.human.vicon).
 
 Expected numbers are derived here independently with the csv module from the raw files in
-../shared/data/human-robot-animations (read-only), and checked against that data set's README.
+human_traces/raw/ (copied unchanged from ../shared/data, read-only), and checked against that data set's README.
 """
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.skeleton import DEFAULT_SKELETON
 from ssmcheck.human.vicon import ViconExport, read_vicon_objects, vicon_to_trace
 
-RAW = Path(__file__).resolve().parents[1].parent / "shared" / "data" / "human-robot-animations"
+RAW = Path(__file__).resolve().parents[1] / "human_traces" / "raw"
 HANDOVER = RAW / "HumanRobotHandover_0.csv"
 PICKPLACE = RAW / "PickPlaceCloseHuman_0.csv"
 REAL = {"handover": HANDOVER, "pickplace": PICKPLACE}

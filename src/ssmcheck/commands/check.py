@@ -109,8 +109,6 @@ def gate(
     report: Reports = None,
 ) -> None:
     """`check`, then compare execution times with the committed baseline."""
-    from rich.console import Console
-
     from ssmcheck.check import (
         read_baseline,
         render_gate_markdown,
@@ -137,6 +135,5 @@ def gate(
     gate_md = Path(out) / "gate.md"
     gate_md.parent.mkdir(parents=True, exist_ok=True)
     gate_md.write_text(markdown, encoding="utf-8")
-    console = Console()
-    console.print(markdown, markup=False, highlight=False)
+    typer.echo(markdown, nl=False)
     raise SystemExit(outcome.exit_code)

@@ -64,8 +64,10 @@ def main() -> None:
     human = load_human_trace(ROOT / "human_traces" / "elbow_hinder.csv")
     cell = CellSettings()
     # Start where the arm is next to the elbow: skip nothing, the first 3 s include its arrival.
-    print(f"{'N':>3} {'solver':<12} {'median [ms]':>12} {'p90 [ms]':>10} {'steps':>6} "
-          f"{'RT factor':>10}  statuses")
+    print(
+        f"{'N':>3} {'solver':<12} {'median [ms]':>12} {'p90 [ms]':>10} {'steps':>6} "
+        f"{'RT factor':>10}  statuses"
+    )
     for horizon in (8, 20):
         results = {}
         for solver, steps in (("rti", args.steps), ("ipopt", args.ipopt_steps)):
@@ -75,8 +77,10 @@ def main() -> None:
             median, p90 = np.median(times) * 1e3, np.percentile(times, 90) * 1e3
             results[solver] = median
             label = "RTI+HPIPM" if solver == "rti" else "IPOPT full"
-            print(f"{horizon:>3} {label:<12} {median:>12.3f} {p90:>10.3f} {len(times):>6} "
-                  f"{simulated / wall:>10.2f}  {statuses}")
+            print(
+                f"{horizon:>3} {label:<12} {median:>12.3f} {p90:>10.3f} {len(times):>6} "
+                f"{simulated / wall:>10.2f}  {statuses}"
+            )
         print(f"{horizon:>3} ratio IPOPT/RTI (medians): {results['ipopt'] / results['rti']:.1f}x")
 
 

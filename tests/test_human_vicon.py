@@ -1,7 +1,8 @@
 """Tests of the Vicon Nexus "Objects" importer on the real recordings (ssmcheck.human.vicon).
 
 Expected numbers are derived here independently with the csv module from the raw files in
-human_traces/raw/ (copied unchanged from ../shared/data, read-only), and checked against that data set's README.
+human_traces/raw/ (copied unchanged from ../shared/data, read-only), and checked against
+that data set's README.
 """
 
 from __future__ import annotations

@@ -4,7 +4,8 @@ Both follow the path with the minimum-norm joint velocity
 ``qdot_nom = J_T^+(q) (x'_des(s) sdot_hat + K_p e)`` — no use of redundancy — and scale it
 by one factor: ``u = alpha qdot_nom``. The baseline takes the largest ``alpha`` in [0, 1] with
 ``alpha n_rh J_c qdot_nom <= v_max`` for every robot x human capsule pair (the human
-predicted to ``t`` at constant velocity, as the NMPC's stage 0) and within the joint limits; the nominal controller ignores the human (it gives the nominal execution time).
+predicted to ``t`` at constant velocity, as the NMPC's stage 0) and within the joint limits;
+the nominal controller ignores the human (it gives the nominal execution time).
 """
 
 from __future__ import annotations

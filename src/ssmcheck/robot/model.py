@@ -203,7 +203,7 @@ def _base_pose_matrix(base_pose: np.ndarray | None) -> np.ndarray:
 
 
 def _apply_base_pose(model: pin.Model, geometry: pin.GeometryModel, T_cell_base: pin.SE3) -> None:
-    """Re-root the model in the cell frame: prepend ``T_cell_base`` to all that hangs on universe."""
+    """Re-root the model in the cell frame: prepend ``T_cell_base`` to what hangs on universe."""
     for joint_id in range(1, model.njoints):
         if model.parents[joint_id] == 0:
             model.jointPlacements[joint_id] = T_cell_base * model.jointPlacements[joint_id]

@@ -83,6 +83,19 @@ def end_effector() -> HumanTrace:
     return arm_trace(keys, 30.0)
 
 
+def dart() -> HumanTrace:
+    """Gate demo: an arm darts at the elbow (about 3.7 m/s over 0.15 s), faster than a
+    constant-velocity prediction with 50 ms latency can follow."""
+    far = (np.array([0.10, 1.00, 1.10]), np.array([0.10, 0.85, 0.85]), np.array([0.10, 0.75, 0.70]))
+    near = (
+        np.array([0.10, 0.70, 1.05]),
+        np.array([0.12, 0.45, 0.85]),
+        np.array([0.14, 0.16, 0.70]),
+    )
+    keys = [(-1.0, *far), (1.5, *far), (1.65, *near), (7.0, *near), (8.0, *far), (30.0, *far)]
+    return arm_trace(keys, 30.0)
+
+
 def main() -> None:
     """Write the scripted traces next to this script."""
     note = "scripted by human_traces/make_scripted.py for trajectories/reel_insertion_panda.yaml"
@@ -90,6 +103,7 @@ def main() -> None:
         ("nobody", nobody()),
         ("elbow_hinder", elbow()),
         ("ee_hinder", end_effector()),
+        ("dart_elbow", dart()),
     ):
         write_canonical_csv(trace, HERE / f"{name}.csv", comments=[note], overwrite=True)
 

@@ -1,0 +1,103 @@
+"""``ssmcheck gate`` end to end on real closed-loop runs (issue 5, "Done when").
+
+Slow: each case simulates the bundled reel insertion once with the NMPC.
+"""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+pytestmark = pytest.mark.slow
+
+
+def _project(tmp_path: Path, human: str, cell: str = "") -> Path:
+    project = tmp_path / "ssmcheck.yaml"
+    project.write_text(
+        "version: 1\n"
+        "robot: panda\n"
+        f"{cell}"
+        "scenarios:\n"
+        f"  - trajectories: [{ROOT / 'trajectories' / 'reel_insertion_panda.yaml'}]\n"
+        f"    humans: [{ROOT / 'human_traces' / human}]\n"
+        "    controller: mpc\n",
+        encoding="utf-8",
+    )
+    return project
+
+
+def _baseline(tmp_path: Path, scenario: str, execution_time: float) -> Path:
+    baseline = tmp_path / "baseline.json"
+    baseline.write_text(
+        json.dumps(
+            {
+                "schema": "ssmcheck-baseline/1",
+                "tool_version": "0.1.0",
+                "project": "ssmcheck.yaml",
+                "scenarios": {
+                    scenario: {
+                        "execution_time": execution_time,
+                        "nominal_duration": 6.0,
+                        "verdict": "PASS",
+                        "controller": "mpc",
+                    }
+                },
+            }
+        ),
+        encoding="utf-8",
+    )
+    return baseline
+
+
+def _gate(project: Path, baseline: Path, out: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "ssmcheck",
+            "gate",
+            str(project),
+            "--baseline",
+            str(baseline),
+            "--out",
+            str(out),
+            "--jobs",
+            "1",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=600,
+    )
+
+
+def test_gate_fails_on_a_real_ssm_violation(tmp_path):
+    """An arm darting at the elbow (~3.7 m/s) with 50 ms latency and T_r = 0 (too short to
+    cover latency + one period): the NMPC's prediction lags, the verifier finds eq. (6)
+    violated, and the gate exits 1 even though the cycle time is within the baseline."""
+    cell = "cell:\n  ssm: {T_r: 0.0}\n  sensor_latency: 0.05\n"
+    project = _project(tmp_path, "dart_elbow.csv", cell)
+    baseline = _baseline(tmp_path, "reel_insertion_panda+dart_elbow@mpc", 6.01)
+    result = _gate(project, baseline, tmp_path / "out")
+    assert result.returncode == 1, result.stdout + result.stderr
+    report = json.loads((tmp_path / "out" / "report.json").read_text(encoding="utf-8"))
+    (scenario,) = report["scenarios"]
+    assert scenario["verdict"] == "FAIL"
+    ssm = next(c for c in scenario["checks"] if c["name"] == "ssm")
+    assert ssm["violations"] > 0
+
+
+def test_gate_fails_on_a_cycle_time_regression(tmp_path):
+    """The hand-on-the-tool scenario is compliant (PASS) but takes 9.38 s; against a committed
+    baseline of 8.8 s (+6.6 % > 5 %) the gate exits 1, and against its own time it exits 0."""
+    project = _project(tmp_path, "ee_hinder.csv")
+    name = "reel_insertion_panda+ee_hinder@mpc"
+    slow = _gate(project, _baseline(tmp_path, name, 8.8), tmp_path / "out")
+    assert slow.returncode == 1, slow.stdout + slow.stderr
+    assert "+6.6 %" in slow.stdout + slow.stderr
+    same = _gate(project, _baseline(tmp_path, name, 9.38), tmp_path / "out2")
+    assert same.returncode == 0, same.stdout + same.stderr

@@ -42,6 +42,7 @@ from ssmcheck.control.linearisation import Lineariser
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.ssm_geometry import pair_geometry
 from ssmcheck.human import HumanCapsules, predict
+from ssmcheck.robot.capsules import capsule_labels
 
 _INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
 
@@ -105,7 +106,7 @@ class NmpcController:
         self.N = self.settings.horizon
         self.R = len(robot.capsules)
         self.robot_radius = np.array([c.radius for c in robot.capsules], dtype=float)
-        self.capsule_labels = capsule_labels(robot.capsules)
+        self.capsule_labels = capsule_labels([c.link for c in robot.capsules])
         self.lineariser = Lineariser(robot, self.m, self.N + 1)
         self.nx = self.n + 1
         self.nw = self.n + 3  # u, alpha, slack xi, error contraction beta
@@ -326,22 +327,6 @@ def human_segment_names(human: HumanCapsules, names: tuple[str, ...] = ()) -> tu
     if len(names) == count:
         return tuple(names)
     return tuple(f"segment{j}" for j in range(count))
-
-
-def capsule_labels(capsules) -> tuple[str, ...]:
-    """Unique labels: the link name, suffixed ``#k`` when a link has several capsules."""
-    counts: dict[str, int] = {}
-    for c in capsules:
-        counts[c.link] = counts.get(c.link, 0) + 1
-    seen: dict[str, int] = {}
-    labels = []
-    for c in capsules:
-        if counts[c.link] == 1:
-            labels.append(c.link)
-        else:
-            labels.append(f"{c.link}#{seen.get(c.link, 0)}")
-            seen[c.link] = seen.get(c.link, 0) + 1
-    return tuple(labels)
 
 
 def _select_pairs(geometry, k: int, per_capsule: int) -> list[tuple[int, int]]:

@@ -725,3 +725,18 @@ def capsule_endpoints_world(robot: RobotModel, q: np.ndarray) -> tuple[np.ndarra
     if q.ndim == 2:
         return P[:, :, 0], P[:, :, 1]
     return P[0, :, 0], P[0, :, 1]
+
+
+def capsule_labels(links: Sequence[str]) -> tuple[str, ...]:
+    """Capsule labels used in run files and reports: the link name, suffixed ``#i`` when a
+    link has several capsules (shared by the simulator and the verifier)."""
+    counts = {link: list(links).count(link) for link in links}
+    seen: dict[str, int] = {}
+    labels = []
+    for link in links:
+        if counts[link] == 1:
+            labels.append(link)
+        else:
+            labels.append(f"{link}#{seen.get(link, 0)}")
+            seen[link] = seen.get(link, 0) + 1
+    return tuple(labels)

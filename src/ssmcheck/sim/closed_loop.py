@@ -16,9 +16,9 @@ import numpy as np
 import pandas as pd
 
 from ssmcheck.control.base import Command, Controller
-from ssmcheck.control.nmpc import capsule_labels
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.human import GapPolicy, HumanTrace
+from ssmcheck.robot.capsules import capsule_labels
 
 COMPLETION_TOL = 1e-6  # [m] s_max - s below which the task counts as complete
 
@@ -48,7 +48,7 @@ def run_closed_loop(
     robot = problem.robot
     n = robot.nq
     dt = problem.dt
-    labels = capsule_labels(robot.capsules)
+    labels = capsule_labels([c.link for c in robot.capsules])
     controller.segment_names = tuple(human.segments)
     q = np.array(q0, dtype=float)
     s = 0.0

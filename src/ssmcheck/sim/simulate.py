@@ -11,12 +11,13 @@ import pandas as pd
 
 from ssmcheck import __version__
 from ssmcheck.cell import CellSettings
-from ssmcheck.control.nmpc import MpcSettings, NmpcController, capsule_labels
+from ssmcheck.control.nmpc import MpcSettings, NmpcController
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.scaling import ScalingController
 from ssmcheck.errors import UsageError
 from ssmcheck.human import load_human_trace
 from ssmcheck.path import load_trajectory
+from ssmcheck.robot.capsules import capsule_labels
 from ssmcheck.robot.model import RobotModel, file_sha256, load_robot
 from ssmcheck.sim.closed_loop import LoopResult, run_closed_loop
 from ssmcheck.sim.run_file import InputFile, RunMetadata, write_run
@@ -131,7 +132,9 @@ def simulate(
                 "p1": np.asarray(c.p1, float).tolist(),
                 "radius": float(c.radius),
             }
-            for label, c in zip(capsule_labels(robot.capsules), robot.capsules, strict=True)
+            for label, c in zip(
+                capsule_labels([c.link for c in robot.capsules]), robot.capsules, strict=True
+            )
         ],
         capsules_file=_input(request.capsules_file) if request.capsules_file else None,
         urdf=InputFile(path=str(robot.urdf_path), sha256=robot.urdf_sha256),

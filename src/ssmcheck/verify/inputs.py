@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from ssmcheck.cell import CellSettings
 from ssmcheck.errors import RunFileError
+from ssmcheck.robot.capsules import capsule_labels
 from ssmcheck.robot.model import JointLimit, RobotModel, file_sha256, load_robot
 from ssmcheck.sim.run_file import InputFile, Run, RunMetadata
 
@@ -62,20 +63,6 @@ class VerifierInputs:
     tolerances: dict[str, float]
     messages: tuple[str, ...]
     files: dict[str, str]
-
-
-def capsule_labels(links: list[str]) -> tuple[str, ...]:
-    """Default capsule labels: the link name, suffixed ``#i`` when a link has several."""
-    counts = {link: links.count(link) for link in links}
-    seen: dict[str, int] = {}
-    labels = []
-    for link in links:
-        if counts[link] == 1:
-            labels.append(link)
-        else:
-            labels.append(f"{link}#{seen.get(link, 0)}")
-            seen[link] = seen.get(link, 0) + 1
-    return tuple(labels)
 
 
 class _Checker:

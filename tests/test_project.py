@@ -182,3 +182,15 @@ def test_bundled_default_project():
         "reel_insertion_panda+ee_hinder@mpc",
     ]
     assert project.robot == "panda"
+
+
+def test_tolerances_section(folder):
+    """tolerances: tol_p [m] and tol_o [rad] reach the project; defaults are 1 mm and 0.01 rad;
+    a misspelt key and a non-positive tolerance are refused naming the field."""
+    assert load_project(write(folder, BASE)).tolerances == {"tol_p": 1e-3, "tol_o": 0.01}
+    project = load_project(write(folder, BASE + "tolerances: {tol_p: 0.0005}\n"))
+    assert project.tolerances == {"tol_p": 0.0005, "tol_o": 0.01}
+    with pytest.raises(ProjectError, match=r"tolerances\.tol_q: unknown key"):
+        load_project(write(folder, BASE + "tolerances: {tol_q: 0.1}\n"))
+    with pytest.raises(ProjectError, match=r"tolerances\.tol_p: Input should be greater than 0"):
+        load_project(write(folder, BASE + "tolerances: {tol_p: 0}\n"))

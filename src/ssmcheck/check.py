@@ -102,6 +102,7 @@ def run_scenario(project: Project, scenario: Scenario, run_path: Path) -> Verifi
         human_options=dict(scenario.human_options),
         scenario=scenario.name,
         capsules_file=project.capsules,
+        tolerances=dict(project.tolerances),
     )
     try:
         simulate(request, run_path)

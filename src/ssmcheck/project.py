@@ -11,6 +11,7 @@ Example (the bundled default at the repository root)::
       - trajectories: [trajectories/reel_insertion_panda.yaml]   # globs, relative to this file
         humans: [human_traces/nobody.csv, human_traces/*_hinder.csv]
     gate: {max_regression: 0.05}  # [-] allowed relative increase of the execution time
+    tolerances: {tol_p: 0.001, tol_o: 0.01}   # [m], [rad] path checks (tol_v: cell.ssm)
 
 Each scenario group expands into trajectory x human x controller; every glob must match at
 least one file. A scenario is named ``[<group name>.]<trajectory stem>+<human stem>@<controller>``
@@ -73,6 +74,13 @@ class GateSection(_Strict):
     )
 
 
+class TolerancesSection(_Strict):
+    """``tolerances:`` of the path-equality checks (SPEC §7); ``tol_v`` is ``cell.ssm.tol_v``."""
+
+    tol_p: float = Field(1e-3, gt=0, description="path position tolerance [m]")
+    tol_o: float = Field(0.01, gt=0, description="path orientation tolerance [rad]")
+
+
 class ProjectFile(_Strict):
     """The raw document; sections validated by their own models in :func:`load_project`."""
 
@@ -84,6 +92,7 @@ class ProjectFile(_Strict):
     controllers: list[ControllerName] = Field(default_factory=lambda: ["mpc"], min_length=1)
     scenarios: list[ScenarioGroup] = Field(min_length=1)
     gate: GateSection = GateSection()
+    tolerances: TolerancesSection = TolerancesSection()
 
 
 @dataclasses.dataclass(frozen=True)
@@ -108,6 +117,7 @@ class Project:
     mpc: MpcSettings
     scenarios: tuple[Scenario, ...]
     max_regression: float  # [-]
+    tolerances: dict[str, float] = dataclasses.field(default_factory=dict)  # tol_p, tol_o
 
     @property
     def folder(self) -> Path:
@@ -156,6 +166,7 @@ def load_project(path: str | Path) -> Project:
         mpc=_mpc(raw.mpc, path),
         scenarios=_expand(raw, folder, path),
         max_regression=raw.gate.max_regression,
+        tolerances=raw.tolerances.model_dump(),
     )
 
 

@@ -24,7 +24,9 @@ from ssmcheck.sim.run_file import InputFile, RunMetadata, write_run
 
 ControllerName = Literal["mpc", "scaling", "nominal"]
 CONTROLLERS: tuple[str, ...] = ("mpc", "scaling", "nominal")
-DEFAULT_TOLERANCES = {"tol_p": 1e-3, "tol_o": 0.01, "tol_v": 1e-3, "tol_s": 1e-6}
+# Verification tolerances written into the run: tol_p [m] path position, tol_o [rad] path
+# orientation, tol_s [m] completion; tol_v [m/s] comes from the cell's SSM settings.
+DEFAULT_TOLERANCES = {"tol_p": 1e-3, "tol_o": 0.01, "tol_s": 1e-6}
 
 
 @dataclass(frozen=True)
@@ -40,6 +42,7 @@ class SimulationRequest:
     human_options: dict[str, Any] = field(default_factory=dict)
     scenario: str = ""
     capsules_file: Path | None = None
+    tolerances: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_TOLERANCES))
 
 
 @dataclass(frozen=True)
@@ -144,7 +147,7 @@ def simulate(
         human_options=dict(request.human_options),
         cell=cell.model_dump(mode="json"),
         controller_settings=request.mpc.as_dict(),
-        tolerances=dict(DEFAULT_TOLERANCES),
+        tolerances={**DEFAULT_TOLERANCES, **request.tolerances, "tol_v": cell.ssm.tol_v},
         nominal_duration=nominal,
         scenario=request.scenario,
     )

@@ -52,9 +52,10 @@ def test_failing_run_shows_the_worst_violation_row():
 
 
 def test_units_in_headers_are_not_eaten_as_markup():
-    """Header units such as [m] and [m/s] are printed literally."""
+    """Bracketed units in table headers (the violations table's ``t [s]``) are printed
+    literally, not swallowed as rich markup."""
     text = _text([pass_result(), fail_result()])
-    assert "min sep. [m]" in text and "SSM margin [m/s]" in text and "t [s]" in text
+    assert "t [s]" in text
 
 
 def test_error_incomplete_and_zero_samples():
@@ -93,5 +94,5 @@ def test_counted_but_unlisted_violations_are_reported():
     """When the verifier counted more violations than it listed, the summary says so."""
     text = _text([truncated_result()])
     assert "6 violation(s) in total (4 listed in the JSON report)." in text
-    row = next(line for line in text.splitlines() if line.startswith("│ reel_many"))
-    assert "│          6 │" in row
+    row = next(line for line in text.splitlines() if line.startswith("FAIL  reel_many"))
+    assert "6 violation(s)" in row

@@ -36,7 +36,8 @@ def _table(title: str | None, columns: Sequence[tuple[str, bool]], **kwargs: obj
     """A table whose headers are plain text; ``columns`` = (header, right-aligned)."""
     table = Table(title=title, title_justify="left", **kwargs)  # type: ignore[arg-type]
     for header, right in columns:
-        table.add_column(Text(header), justify="right" if right else "left")
+        # Fold rather than truncate: scenario names and numbers must stay readable in full.
+        table.add_column(Text(header), justify="right" if right else "left", overflow="fold")
     return table
 
 
@@ -126,39 +127,22 @@ def _figures_lines(r: VerificationResult) -> list[str]:
     ]
 
 
-def _overview_table(results: Sequence[VerificationResult]) -> Table:
-    table = _table(
-        "summary",
-        [
-            ("scenario", False),
-            ("verdict", False),
-            ("violations", True),
-            ("min sep. [m]", True),
-            ("SSM margin [m/s]", True),
-            ("path err. [mm]", True),
-            ("time / nominal [s]", True),
-        ],
-    )
+def _overview_lines(results: Sequence[VerificationResult]) -> list[Text]:
+    """One line per scenario (lines wrap at words, so long scenario names stay readable)."""
+    lines = []
     for r in results:
         s = r.summary
-        figures = (
-            ["—"] * 4
-            if s is None
-            else [
-                fmt(s.min_separation),
-                fmt(s.worst_ssm_margin),
-                fmt(s.worst_path_error, scale=1e3),
-                f"{fmt(s.execution_time)} / {fmt(s.nominal_duration)}",
-            ]
-        )
-        _row(
-            table,
-            r.scenario,
-            _verdict_text(scenario_verdict(r).verdict),
-            str(total_violations(r)),
-            *figures,
-        )
-    return table
+        text = Text.assemble(_verdict_text(scenario_verdict(r).verdict), "  ", (r.scenario, "bold"))
+        text.append(f"  {total_violations(r)} violation(s)")
+        if s is not None:
+            text.append(
+                f" · min sep. {fmt(s.min_separation)} m"
+                f" · SSM margin {fmt(s.worst_ssm_margin)} m/s"
+                f" · path err. {fmt(s.worst_path_error, scale=1e3)} mm"
+                f" · time {fmt(s.execution_time)} s / nominal {fmt(s.nominal_duration)} s"
+            )
+        lines.append(text)
+    return lines
 
 
 def print_summary(results: Sequence[VerificationResult], console: Console) -> None:
@@ -191,7 +175,9 @@ def print_summary(results: Sequence[VerificationResult], console: Console) -> No
             where = "all listed" if listed == total else f"{listed} listed"
             console.print(Text(f"{total} violation(s) in total ({where} in the JSON report)."))
     if results:
-        console.print(_overview_table(results))
+        console.rule(Text("summary"), align="left")
+        for line in _overview_lines(results):
+            console.print(line)
     overall = overall_verdict(results)
     console.print(
         Text.assemble(

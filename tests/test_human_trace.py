@@ -103,6 +103,82 @@ def test_sample_trailing_gap_holds_last_seen_frame() -> None:
     assert_allclose(caps.radius[0], [0.05, 0.2 + 0.06], atol=1e-12)
 
 
+def test_sample_long_gap_grace_window_by_hand() -> None:
+    """Segment 0 lost at frames 5-15 (seen at 0.04 s and 0.16 s: long). With grace 0.005 s
+    the window is max_bridge + grace = 0.105 s after 0.04 s, i.e. up to 0.145 s (inclusive):
+    the capsule is held at its 0.04 s position, velocity zero, marked ``reach``, radius
+    0.05 + 2.0 (t - 0.04): 0.06 m at 0.045 s, 0.11 m at 0.07 s, 0.26 m at 0.145 s. After it
+    the human is unknown until 0.16 s; the torso is untouched throughout."""
+    tr = linear_trace({0: list(range(5, 16))})
+    tau = np.array([0.04, 0.045, 0.07, 0.145, 0.146, 0.159, 0.16])
+    caps = tr.sample(tau, GapPolicy(v_h_max=2.0, max_bridge=0.1), grace=0.005)
+    assert caps.known.tolist() == [True, True, True, True, False, False, True]
+    assert caps.reach[:, 0].tolist() == [False, True, True, True, False, False, False]
+    assert not caps.reach[:, 1].any()
+    assert_allclose(caps.radius[:4, 0], [0.05, 0.06, 0.11, 0.26], atol=1e-12)
+    assert_allclose(caps.p0[1:4, 0], truth0([0.04] * 3)[:, 0], atol=1e-12)
+    assert_allclose(caps.p1[1:4, 0], truth0([0.04] * 3)[:, 0] + [0, 0, 0.3], atol=1e-12)
+    np.testing.assert_array_equal(caps.v0[1:4, 0], 0.0)
+    np.testing.assert_array_equal(caps.v1[1:4, 0], 0.0)
+    assert_allclose(caps.p0[:4, 1], truth0(tau[:4])[:, 1], atol=1e-12)
+    assert_allclose(caps.v0[:4, 1], np.broadcast_to(V1, (4, 3)), atol=1e-9)
+    assert_allclose(caps.radius[:4, 1], 0.2, atol=0)
+    assert np.isnan(caps.p0[4:6]).all() and np.isnan(caps.radius[4:6]).all()
+    assert not caps.reach[4:6].any()
+
+
+def test_sample_grace_window_of_trailing_and_leading_gaps() -> None:
+    """Torso lost from frame 80 to the end (seen at 0.79 s, 0.21 s > 0.1 s): with grace
+    0.03 s it is a reach region up to 0.92 s, radius 0.2 + 2.0 * 0.11 = 0.42 m at 0.90 s;
+    unknown at 0.93 s. A long gap that opens the recording has no last observation: unknown
+    whatever the grace."""
+    trailing = linear_trace({1: list(range(80, 101))}).sample([0.90, 0.93], grace=0.03)
+    assert trailing.known.tolist() == [True, False]
+    assert_allclose(trailing.radius[0], [0.05, 0.42], atol=1e-12)
+    assert_allclose(trailing.p0[0, 1], truth0([0.79])[0, 1], atol=1e-12)
+    leading = linear_trace({1: list(range(0, 21))}).sample([0.05, 0.2], grace=0.5)
+    assert not leading.known.any() and not leading.reach.any()
+
+
+def test_sample_grace_leaves_bridged_gaps_and_tracked_frames_alone() -> None:
+    """A bridged gap (0.04 s) and a gap-free trace sample identically with and without
+    grace, and ``reach`` is False everywhere."""
+    for lost in ({0: [5, 6, 7]}, None):
+        tr = linear_trace(lost)
+        tau = np.linspace(0.0, 1.0, 201)
+        a, b = tr.sample(tau), tr.sample(tau, grace=0.03)
+        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known", "reach"):
+            np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+        assert not b.reach.any()
+
+
+def test_sample_grace_validated() -> None:
+    """A negative or non-finite grace is refused, naming the field."""
+    for bad in (-0.01, float("nan")):
+        with pytest.raises(HumanTraceError, match="grace"):
+            linear_trace().sample([0.1], grace=bad)
+
+
+@pytest.mark.parametrize(
+    ("latency", "dt", "phase"), [(0.02, 0.01, 0.0), (0.033, 0.01, 0.0037), (0.0, 0.02, 0.011)]
+)
+def test_grace_covers_what_a_causal_controller_can_know(latency, dt, phase) -> None:
+    """Soundness of grace = latency + dt for long gaps: a controller commanding at
+    t_k = phase + k dt moves over [t_k, t_k + dt) only when measure(t_k, latency) is known;
+    sample(..., grace=latency + dt) is known at every time of every such interval (checked
+    on a 1 ms grid), so "stopped while unknown" is satisfiable causally. With grace =
+    latency - 1 ms it is not (some moving interval reaches an unknown time)."""
+    tr = linear_trace({0: list(range(30, 70))})  # seen at 0.29 s and 0.70 s: long
+    policy = GapPolicy()
+    t_k = phase + dt * np.arange(int(0.95 / dt))
+    moving = np.array([tr.measure(t, latency, policy).known[0] for t in t_k])
+    fine = (t_k[moving][:, None] + np.linspace(0.0, dt, 11)[None, :]).ravel()
+    assert tr.sample(fine, policy, grace=latency + dt).known.all()
+    late = t_k[moving & (t_k > 0.29) & (t_k < 0.70)].max()  # last moving instant in the gap
+    assert late + dt == pytest.approx(0.29 + policy.max_bridge + latency + dt, abs=dt + 1e-9)
+    assert not tr.sample(fine, policy, grace=max(latency - 0.001, 0.0)).known.all()
+
+
 # --- measure -----------------------------------------------------------------------------
 
 
@@ -119,8 +195,9 @@ def test_measure_is_causal() -> None:
         p1[cut + 2 :, 0] = np.nan
         other = HumanTrace(T, base.segments, p0, p1, R)
         a, b = base.measure(t, latency), other.measure(t, latency)
-        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known"):
+        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known", "reach"):
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
+        assert not a.reach.any()  # measure never marks reach regions (held = last velocity)
 
 
 def test_measure_uses_latest_frame_and_exact_velocity() -> None:
@@ -174,6 +251,7 @@ def test_predict_exact_for_constant_velocity() -> None:
     assert_allclose(pred.p0, truth0(tau), atol=1e-9)
     assert_allclose(pred.p1, truth0(tau) + [0, 0, 0.3], atol=1e-9)
     assert pred.known.all() and pred.radius.shape == (8, 2)
+    assert pred.reach.shape == (8, 2) and not pred.reach.any()
     np.testing.assert_array_equal(pred.t, tau)
 
 

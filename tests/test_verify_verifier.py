@@ -8,6 +8,7 @@ from pathlib import Path
 import coal
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose, assert_array_equal
 from verify_fixtures import (
     DT,
     END,
@@ -95,27 +96,10 @@ def test_separations_agree_with_coal(clean, clean_result):
     human = Human()
     q = clean.table[[f"q.{j}" for j in robot.joint_names]].to_numpy()
     P0, P1 = capsule_endpoints_world(robot, q)
-    hp0, hp1 = np.array(human.p0), np.array(human.p1)
-
-    def capsule(a, b, r):
-        z = (b - a) / np.linalg.norm(b - a)
-        x = np.cross(z, np.eye(3)[int(np.argmin(np.abs(z)))])
-        x /= np.linalg.norm(x)
-        R = np.column_stack([x, np.cross(z, x), z])
-        return coal.Capsule(r, float(np.linalg.norm(b - a))), coal.Transform3s(R, (a + b) / 2)
-
-    gh, th = capsule(hp0, hp1, human.radius)
     for k in range(0, len(q), 40):
         for i, c in enumerate(robot.capsules):
-            a, b = P0[k, i], P1[k, i]
-            if np.linalg.norm(b - a) < 1e-9:
-                geometry, placement = coal.Sphere(c.radius), coal.Transform3s(np.eye(3), a)
-            else:
-                geometry, placement = capsule(a, b, c.radius)
-            d = coal.distance(
-                geometry, placement, gh, th, coal.DistanceRequest(), coal.DistanceResult()
-            )
-            assert clean_result.series.distance[k, i] == pytest.approx(max(d, 0.0), abs=1e-6)
+            d = _coal_distance(P0[k, i], P1[k, i], c.radius, human, human.radius)
+            assert clean_result.series.distance[k, i] == pytest.approx(d, abs=1e-6)
 
 
 def test_speed_up_near_the_person_is_caught(folder):
@@ -250,22 +234,166 @@ def test_nan_is_caught(folder, clean):
     assert outcome(r, "ssm").samples_checked == len(table) - 1
 
 
+# Long gap: blank rows for t in [2.0, 2.5] s, so the person is last seen at 1.99 s and again
+# at 2.51 s (0.52 s > max_bridge 0.1 s). Grace = sensor_latency 0.02 s + dt 0.01 s, so the
+# reach-region window is 1.99 + 0.1 + 0.03 = 2.12 s (samples 2.00 .. 2.12, 13 of them) and
+# the human is unknown at the 38 samples 2.13 .. 2.50 s.
+GAP = (2.0, 2.5)  # [s]
+WINDOW_END, UNKNOWN_END = 2.12, 2.50  # [s]
+FAR = Human(p0=(0.55, -1.4, 0.0), p1=(0.55, -1.4, 1.4), gap=GAP)  # reach region never binds
+
+
 def test_long_tracking_gap_needs_a_stopped_robot(folder):
-    """The person is untracked for 0.5 s (> max_bridge 0.1 s) while the robot moves:
-    human_unknown_stopped fails inside the gap. Stopping (u = 0, alpha = 0) through the gap
-    passes."""
-    gapped = Human(gap=(2.0, 2.5))
-    r = verify_run(build_run(folder, human=gapped, name="gap_moving.parquet").path)
+    """The person at FAR is untracked for 0.52 s while the robot keeps moving:
+    human_unknown_stopped fails at exactly the 38 samples 2.13 .. 2.50 s (after the grace
+    window), nothing else fails; the messages give 0.13 s of reach region and 0.38 s unknown."""
+    r = verify_run(build_run(folder, human=FAR, name="gap_moving.parquet").path)
     assert failed(r) == {"human_unknown_stopped"}
-    times = [v.t for v in r.violations]
-    assert 1.99 < min(times) and max(times) < 2.51
-    assert any("tracking gap" in m for m in r.messages)
-    stopped = verify_run(
-        build_run(folder, human=gapped, stop=(1.995, 2.515), name="gap_stopped.parquet").path
+    times = np.array([v.t for v in r.violations])
+    assert_allclose(times, np.round(np.arange(213, 251) * DT, 12), atol=1e-9)
+    assert any("for 0.13 s" in m and "v_h_max = 2 m/s" in m for m in r.messages)
+    assert any("human unknown" in m and "0.38 s" in m for m in r.messages)
+
+
+def test_long_gap_moving_through_the_grace_window_then_stopping(folder):
+    """A causal controller's timing: moving until 2.12 s (max_bridge + latency + dt after the
+    last observation), stopped (u = 0, alpha = 0) at 2.13 .. 2.50 s: PASS, 0.38 s stopped.
+    Stopping one period later (moving at 2.13 s): FAIL with one human_unknown_stopped
+    violation, at 2.13 s."""
+    ok = verify_run(build_run(folder, human=FAR, stop=(2.125, 2.505), name="gap_ok.parquet").path)
+    assert ok.verdict is Verdict.PASS, ok.violations[:3]
+    assert ok.summary.time_stopped == pytest.approx(0.38, abs=1e-9)
+    late = verify_run(
+        build_run(folder, human=FAR, stop=(2.135, 2.505), name="gap_late.parquet").path
     )
-    assert stopped.verdict is Verdict.PASS, stopped.violations[:3]
-    assert stopped.summary.time_stopped == pytest.approx(0.52, abs=1e-9)
-    assert stopped.summary.execution_time == pytest.approx(6.0 + 0.52, abs=DT)
+    assert failed(late) == {"human_unknown_stopped"}
+    assert [v.t for v in late.violations] == [pytest.approx(2.13, abs=1e-9)]
+
+
+def test_grace_follows_the_runs_sensor_latency(folder):
+    """The grace is sensor_latency + dt of the run: the run that moves until 2.13 s fails with
+    a 0.02 s latency but passes when the run's cell says 0.03 s (window up to 2.13 s)."""
+    from ssmcheck.cell import CellSettings
+
+    run = build_run(folder, human=FAR, stop=(2.135, 2.505), name="gap_latency.parquet")
+    cell = CellSettings(control_period=DT, sensor_latency=0.03).model_dump(mode="json")
+    r = verify_run(run.write(cell=cell))
+    assert r.verdict is Verdict.PASS, r.violations[:3]
+
+
+def test_grace_window_checks_the_reach_region_at_v_h_max(folder):
+    """The standing person 0.9 m beside the path (the clean run passes with it), lost at
+    2.00 .. 2.50 s, the robot stopping causally (from 2.13 s). Inside the grace window eq. (6)
+    is checked against the torso held at its 1.99 s position with radius
+    0.2 + 2.0 (t - 1.99) m and v_h = v_h_max = 2 m/s: it fails ssm only, only in the window.
+    At each violation the separation equals coal's distance to that grown capsule (1e-6 m)
+    and the bound is eq. (6) by hand with v_h = 2 m/s; with the person's measured speed
+    (0 m/s) the same robot speed would be allowed."""
+    run = build_run(folder, human=Human(gap=GAP), stop=(2.125, 2.505), name="gap_near.parquet")
+    r = verify_run(run.path)
+    assert failed(r) == {"ssm"}
+    ssm = [v for v in r.violations if v.check == "ssm"]
+    assert all(2.0 - 1e-9 <= v.t <= WINDOW_END + 1e-9 for v in ssm)
+    assert {v.human_segment for v in ssm} == {"torso"}
+    assert all("v_h = 2 m/s" in v.detail for v in ssm)
+    robot, human = panda(), Human()
+    q = run.table[[f"q.{j}" for j in robot.joint_names]].to_numpy()
+    P0, P1 = capsule_endpoints_world(robot, q)
+    labels = list(r.series.capsule_labels)
+    a_T, C = 3.0 * 0.15, 0.05 + 0.05 + 0.02  # a_max T_r [m/s]; C + Z_d + Z_r [m]
+    for v in ssm:
+        k, i = int(round(v.t / DT)), labels.index(v.link)
+        grown = human.radius + 2.0 * (v.t - 1.99)
+        d = _coal_distance(P0[k, i], P1[k, i], robot.capsules[i].radius, human, grown)
+        assert r.series.distance[k, i] == pytest.approx(d, abs=1e-6)
+
+        def eq6(v_h: float, d: float = d) -> float:
+            return max(0.0, np.sqrt(v_h**2 + a_T**2 - 2 * 3.0 * (C - d)) - a_T - v_h)
+
+        assert v.bound == pytest.approx(eq6(2.0) + 1e-3, abs=1e-9)
+        assert v.value <= eq6(0.0) + 1e-3  # compliant if v_h were the measured 0 m/s
+
+
+def test_evaluate_pairs_reduces_like_evaluate_ssm(folder, clean):
+    """evaluate_pairs (reach pairs with their own eq. (6) constants) against evaluate_ssm on
+    every pair at once, three moving human capsules near the robot, reach regions scattered
+    over two of them: with the same constants everywhere the two agree array for array;
+    with v_h = 2 m/s for reach pairs, the violations are exactly those of the all-measured
+    evaluation at non-reach pairs plus those of the all-2 m/s evaluation at reach pairs."""
+    import dataclasses
+
+    from ssmcheck.human.trace import HumanCapsules
+    from ssmcheck.iso15066.ssm import SsmParameters
+    from ssmcheck.verify.kinematics import run_kinematics
+    from ssmcheck.verify.ssm_check import RobotCapsules, evaluate_ssm
+    from ssmcheck.verify.verifier import evaluate_pairs, reach_parameters
+
+    robot = panda()
+    rows = clean.table.iloc[::5].reset_index(drop=True)
+    q = rows[[f"q.{j}" for j in robot.joint_names]].to_numpy()
+    u = rows[[f"u.{j}" for j in robot.joint_names]].to_numpy() * 20.0  # fast: violations
+    joint_ids = tuple(sorted({c.joint_id for c in robot.capsules}))
+    caps = RobotCapsules(
+        labels=tuple(f"c{i}" for i in range(len(robot.capsules))),
+        joint_index=np.array([joint_ids.index(c.joint_id) for c in robot.capsules]),
+        p0=np.array([c.p0 for c in robot.capsules], dtype=float),
+        p1=np.array([c.p1 for c in robot.capsules], dtype=float),
+        radius=np.array([c.radius for c in robot.capsules], dtype=float),
+    )
+    kin = run_kinematics(robot.model, robot.task_frame_id, q, u, joint_ids)
+    K, S = len(rows), 3
+    rng = np.random.default_rng(11)
+    p0 = rng.uniform([0.3, -0.5, 0.1], [0.8, 0.5, 0.8], (K, S, 3))
+    p1 = p0 + rng.normal(0.0, 0.15, (K, S, 3))
+    v0, v1 = rng.normal(0.0, 0.8, (K, S, 3)), rng.normal(0.0, 0.8, (K, S, 3))
+    radius = rng.uniform(0.03, 0.1, (K, S))
+    reach = np.zeros((K, S), dtype=bool)
+    reach[:, 1:] = rng.random((K, 2)) < 0.4
+    checked = rng.random(K) < 0.9
+    human = HumanCapsules(np.arange(K) * 0.05, p0, p1, radius, v0, v1, np.ones(K, bool), reach)
+    params = SsmParameters()
+    whole = evaluate_ssm(kin, caps, p0, p1, radius, v0, v1, checked, params)
+    same = evaluate_pairs(kin, caps, human, checked, params, params)
+    for f in dataclasses.fields(whole):
+        assert_array_equal(getattr(same, f.name), getattr(whole, f.name), err_msg=f.name)
+    assert whole.violations.shape[0] > 50
+    strict = reach_parameters(params, 2.0)
+    assert (strict.v_h_mode, strict.v_h_constant) == ("constant", 2.0)
+    mixed = evaluate_pairs(kin, caps, human, checked, params, strict)
+    fast = evaluate_ssm(kin, caps, p0, p1, radius, v0, v1, checked, strict)
+
+    def found(ev, keep) -> dict:
+        return {
+            tuple(x): tuple(val)
+            for x, val in zip(ev.violations, ev.violation_values, strict=True)
+            if keep(x)
+        }
+
+    expected = found(whole, lambda x: not reach[x[0], x[2]]) | found(
+        fast, lambda x: reach[x[0], x[2]]
+    )
+    assert found(mixed, lambda x: True) == expected
+    assert all(val[3] == 2.0 for x, val in found(mixed, lambda x: reach[x[0], x[2]]).items())
+    assert any(reach[x[0], x[2]] for x in mixed.violations)
+
+
+def _coal_capsule(a: np.ndarray, b: np.ndarray, r: float):
+    """coal geometry and placement of the capsule a -> b of radius r (a sphere if a = b)."""
+    if np.linalg.norm(b - a) < 1e-9:
+        return coal.Sphere(r), coal.Transform3s(np.eye(3), a)
+    z = (b - a) / np.linalg.norm(b - a)
+    x = np.cross(z, np.eye(3)[int(np.argmin(np.abs(z)))])
+    x /= np.linalg.norm(x)
+    R = np.column_stack([x, np.cross(z, x), z])
+    return coal.Capsule(r, float(np.linalg.norm(b - a))), coal.Transform3s(R, (a + b) / 2)
+
+
+def _coal_distance(a, b, r: float, human: Human, radius: float) -> float:
+    """coal's separation (>= 0) of a robot capsule and the person's capsule with ``radius``."""
+    g1, t1 = _coal_capsule(np.asarray(a), np.asarray(b), r)
+    g2, t2 = _coal_capsule(np.array(human.p0), np.array(human.p1), radius)
+    d = coal.distance(g1, t1, g2, t2, coal.DistanceRequest(), coal.DistanceResult())
+    return max(d, 0.0)
 
 
 def test_short_gap_is_bridged(folder):

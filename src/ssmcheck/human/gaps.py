@@ -6,7 +6,8 @@ frame before the run to its first tracked frame after it. A run that opens the r
 starts at the first frame, one that closes it ends at the last frame. A gap is *bridged*
 when its duration is at most ``GapPolicy.max_bridge`` (and the segment is tracked somewhere);
 inside a bridged gap the capsule radius is grown by ``v_h_max * duration``, inside any other
-gap the human is unknown.
+gap the human is unknown (the verifier first allows a grace window after the last
+observation, see :meth:`ssmcheck.human.trace.HumanTrace.sample`).
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ class GapPolicy:
     Attributes:
         v_h_max: maximum human speed assumed inside a gap [m/s] (ISO 13855 hand speed 2.0).
         max_bridge: gaps up to this long [s] are bridged conservatively; longer gaps make the
-            human unknown.
+            human unknown (after the grace window of ``HumanTrace.sample``, if one is given).
     """
 
     v_h_max: float = 2.0  # [m/s]

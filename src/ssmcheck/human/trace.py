@@ -10,8 +10,11 @@ Two ways to ask where the human is:
 
 Tracking gaps follow :class:`~ssmcheck.human.gaps.GapPolicy` (SPEC §7). When the human is
 unknown at a time (``known`` False), every capsule value at that time is NaN and only a
-stopped robot is compliant. A trace with no segments means nobody is in the cell: it is known
-(empty) at every time.
+stopped robot is compliant. A causal controller only learns that a gap is long
+``max_bridge`` plus its latency after the last observation; :meth:`HumanTrace.sample` takes a
+``grace`` [s] for which a long gap is still a *reach region* (the capsule grown at
+``v_h_max``) before the human becomes unknown. A trace with no segments means nobody is in
+the cell: it is known (empty) at every time.
 """
 
 from __future__ import annotations
@@ -48,6 +51,11 @@ class HumanCapsules:
         v1: (T, S, 3) velocities of the second endpoints [m/s].
         known: (T,) False where the human is unknown (long gap, outside the recording): all
             values at that time are NaN and only a stopped robot is compliant.
+        reach: (T, S) True where the capsule is a *reach region* (set only by
+            :meth:`HumanTrace.sample`, inside the grace window of a long gap): the segment is
+            held at its last observation, its radius grown by ``v_h_max (t - t_last)``, its
+            velocity zero; the person's approach speed there is unknown and must be taken as
+            ``v_h_max``. Default: False everywhere.
     """
 
     t: np.ndarray
@@ -57,12 +65,16 @@ class HumanCapsules:
     v0: np.ndarray
     v1: np.ndarray
     known: np.ndarray
+    reach: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         t = _frozen(self.t)
         n = t.shape[0] if t.ndim == 1 else -1
         p0 = _frozen(self.p0)
         s = p0.shape[1] if p0.ndim == 3 else -1
+        reach = self.reach
+        if reach is None:
+            reach = np.zeros((max(n, 0), max(s, 0)), dtype=bool)
         shapes = {
             "t": (t, (n,)),
             "p0": (p0, (n, s, 3)),
@@ -71,6 +83,7 @@ class HumanCapsules:
             "v0": (_frozen(self.v0), (n, s, 3)),
             "v1": (_frozen(self.v1), (n, s, 3)),
             "known": (_frozen(self.known, bool), (n,)),
+            "reach": (_frozen(reach, bool), (n, s)),
         }
         for name, (value, shape) in shapes.items():
             if n < 0 or s < 0 or value.shape != shape:
@@ -230,6 +243,7 @@ class HumanTrace:
         times: npt.ArrayLike,
         policy: GapPolicy | None = None,
         *,
+        grace: float | None = None,
         velocity_window: float = VELOCITY_WINDOW,
     ) -> HumanCapsules:
         """Capsules at arbitrary times, using the whole recording (offline, the verifier).
@@ -238,18 +252,38 @@ class HumanTrace:
         interpolated linearly. Inside a bridged gap the endpoints are interpolated between the
         frames around it (held at the nearest tracked frame for a gap at either end), the
         velocity is the chord velocity across the gap (the held frame's velocity at an end), and
-        the radius grows by ``v_h_max * duration`` of the gap; at a time inside any other gap or
+        the radius grows by ``v_h_max * duration`` of the gap.
+
+        Inside a longer gap (interior, or closing the recording), when ``grace`` is given, the
+        first ``max_bridge + grace`` after the last observation ``t_last`` form the *grace
+        window*:
+        the capsule is the region the person can have reached, held at the last observation
+        with its radius grown by ``v_h_max * (t - t_last)``, velocity zero, marked in
+        ``reach`` (its approach speed must be taken as ``v_h_max``). A causal observer only
+        learns that a gap is long at ``t_last + max_bridge`` plus its latency, and a
+        controller's last command before that is held for up to one control period:
+        ``grace = latency + control period`` covers both. After the
+        window (without ``grace``: from ``t_last`` on), in a gap that opens the recording, and
         outside ``[t[0], t[-1]]`` the human is unknown.
 
         Args:
             times: (T,) query times [s].
             policy: gap policy (default :class:`GapPolicy`).
+            grace: how much longer than ``max_bridge`` [s], >= 0, a long gap is a reach
+                region before the human becomes unknown; None (default): no grace window, a
+                long gap is unknown from its last observation on.
             velocity_window: width of the centred velocity regression window [s].
 
         Returns:
             Capsules at ``times``.
         """
         policy = policy or GapPolicy()
+        if grace is not None and not (np.isfinite(grace) and grace >= 0):
+            raise HumanTraceError(
+                f"grace = {grace!r} must be finite and >= 0 [s]",
+                field="grace",
+                fix="pass sensor latency + control period, or 0",
+            )
         tq = np.atleast_1d(np.asarray(times, dtype=float))
         if tq.ndim != 1 or not np.all(np.isfinite(tq)):
             raise HumanTraceError("query times must be a 1-D array of finite numbers [s]")
@@ -271,6 +305,9 @@ class HumanTrace:
         tb = np.where(has_b, t[b_c], t[-1])
         span = tb - ta  # [s] frame interval, or gap duration
         bridged = ~normal & (has_a | has_b) & (span <= policy.max_bridge + TIME_EPS)
+        unseen = np.maximum(tq[:, None] - ta, 0.0)  # [s] since the last observation
+        window = -np.inf if grace is None else policy.max_bridge + grace + TIME_EPS  # [s]
+        reach = ~normal & ~bridged & has_a & (unseen <= window)
         both = has_a & has_b
         with np.errstate(invalid="ignore", divide="ignore"):
             lam = np.where(both & (span > 0), (tq[:, None] - ta) / span, 0.0)
@@ -278,21 +315,24 @@ class HumanTrace:
             xa = self._values[a_c, seg]  # type: ignore[attr-defined]
             xb = self._values[b_c, seg]  # type: ignore[attr-defined]
             held = np.where(has_a[..., None], xa, xb)
-            pos = np.where(both[..., None], xa + lam * (xb - xa), held)
+            pos = np.where((both & ~reach)[..., None], xa + lam * (xb - xa), held)
             vel_k = self._offline_velocities(velocity_window)
             va, vb = vel_k[a_c, seg], vel_k[b_c, seg]
             chord = (xb - xa) / span[..., None]
         vel_gap = np.where(both[..., None], chord, np.where(has_a[..., None], va, vb))
         vel = np.where(normal[..., None], va + lam * (vb - va), vel_gap)
-        radius = self.radius[None, :] + np.where(bridged, policy.v_h_max * span, 0.0)
-        ok = inside[:, None] & (normal | bridged)
+        vel = np.where(reach[..., None], 0.0, vel)
+        growth = np.where(bridged, span, np.where(reach, unseen, 0.0))  # [s]
+        radius = self.radius[None, :] + policy.v_h_max * growth
+        ok = inside[:, None] & (normal | bridged | reach)
         ok &= np.isfinite(pos).all(axis=2) & np.isfinite(vel).all(axis=2)
         known = ok.all(axis=1)
         pos[~known] = np.nan
         vel[~known] = np.nan
         radius[~known] = np.nan
+        reach &= known[:, None]
         return HumanCapsules(
-            tq, pos[..., :3], pos[..., 3:], radius, vel[..., :3], vel[..., 3:], known
+            tq, pos[..., :3], pos[..., 3:], radius, vel[..., :3], vel[..., 3:], known, reach
         )
 
     def measure(
@@ -311,7 +351,7 @@ class HumanTrace:
         whose newest frames are missing is held at its last tracked frame with its radius grown
         by ``v_h_max * (t - latency - t_last)`` while that is at most ``max_bridge``; beyond,
         before a segment is first seen, or when ``t - latency`` is outside the recording, the
-        human is unknown.
+        human is unknown. A held segment keeps its last velocity (``reach`` stays False).
 
         Args:
             t: current time [s].
@@ -393,4 +433,5 @@ def predict(measurement: HumanCapsules, times: npt.ArrayLike) -> HumanCapsules:
         np.repeat(measurement.v0, n, axis=0),
         np.repeat(measurement.v1, n, axis=0),
         np.repeat(measurement.known, n),
+        np.repeat(measurement.reach, n, axis=0),
     )

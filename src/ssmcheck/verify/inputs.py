@@ -47,6 +47,9 @@ class VerifierInputs:
         cell: the cell settings of the run.
         params: eq. (6) constants, ``tol_v`` from the run's tolerances.
         policy: the human-tracking gap policy.
+        gap_grace: how long after ``max_bridge`` a long tracking gap is still a reach region
+            before the human counts as unknown [s]: the cell's ``sensor_latency`` plus the
+            run's control period ``dt`` (see :meth:`ssmcheck.human.HumanTrace.sample`).
         tolerances: ``tol_p`` [m], ``tol_o`` [rad], ``tol_v`` [m/s] used by the checks.
         messages: warnings for the result (changed inputs, loose tolerances, ...).
         files: role -> path of every input file used.
@@ -60,6 +63,7 @@ class VerifierInputs:
     cell: CellSettings
     params: Any
     policy: Any
+    gap_grace: float
     tolerances: dict[str, float]
     messages: tuple[str, ...]
     files: dict[str, str]
@@ -304,6 +308,7 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
         cell=cell,
         params=params,
         policy=cell.gaps.policy(),
+        gap_grace=float(cell.sensor_latency) + float(meta.dt),
         tolerances=tolerances,
         messages=tuple(messages),
         files=dict(checker.files),

@@ -7,6 +7,23 @@ sample eq. (6) on every robot capsule x human capsule pair (:mod:`.ssm_check`), 
 progress, the joint limits, the consistency of the log and "human unknown => robot stopped"
 (:mod:`.checks`). Logged ``d``, ``v_max`` and ``v_rh`` columns are never read.
 
+Long tracking gaps. A causal controller (:meth:`ssmcheck.human.HumanTrace.measure`) can only
+know that a gap is longer than ``max_bridge`` at ``t_last + max_bridge + sensor_latency``
+(``t_last`` the last observation); it stops at its next control instant, and the command of
+its previous instant is held until then, up to one period ``dt`` longer. The human is
+therefore sampled with ``grace = sensor_latency + dt`` (the cell's
+``sensor_latency`` from the run metadata, the run's ``dt``): for the first
+``max_bridge + grace`` after ``t_last`` the segment is a *reach region*, held at its last
+observation with its radius grown by ``v_h_max (t - t_last)`` (everywhere the person can have
+got to), and only after that is the human unknown (``human_unknown_stopped``). Eq. (6) against
+a reach region takes the human approach speed ``v_h = v_h_max`` (at least ``v_h_constant`` in
+``constant`` mode), whatever the last measured velocity: the person's speed is not observed
+and may be anything up to ``v_h_max`` in any direction, so only that bound is conservative.
+(The controller gets less from ``measure``: the radius grown by ``v_h_max`` times the
+*delayed* staleness and the last measured velocity; it has to be robust to the difference,
+as it has to be to its constant-velocity prediction of a tracked person.) Bridged (short)
+gaps are unchanged: chord velocity, radius grown by ``v_h_max`` times the gap's duration.
+
 Verdict: FAIL when any check found a violation; otherwise INCOMPLETE when the run's status is
 not ``complete`` or the final ``s`` is short of ``s_max`` by more than 1e-6 m; otherwise PASS.
 A run that cannot be verified (unreadable, zero samples, inputs missing or changed, another
@@ -17,11 +34,13 @@ result for reports.
 
 from __future__ import annotations
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 
 from ssmcheck.errors import RunFileError, SsmcheckError
+from ssmcheck.iso15066.ssm import SsmParameters
 from ssmcheck.sim.run_file import Run, read_run, required_columns
 from ssmcheck.verify import checks as C
 from ssmcheck.verify.inputs import VerifierInputs, load_inputs
@@ -37,7 +56,15 @@ from ssmcheck.verify.result import (
 )
 from ssmcheck.verify.ssm_check import RobotCapsules, SsmEvaluation, evaluate_ssm
 
-__all__ = ["COMPLETE_TOL", "MAX_LISTED", "error_result", "verify_loaded", "verify_run"]
+__all__ = [
+    "COMPLETE_TOL",
+    "MAX_LISTED",
+    "error_result",
+    "evaluate_pairs",
+    "reach_parameters",
+    "verify_loaded",
+    "verify_run",
+]
 
 COMPLETE_TOL = 1e-6  # [m] final s within a micrometre of s_max counts as complete
 MAX_LISTED = 10_000  # violations listed per check (all are counted; the worst is always listed)
@@ -119,6 +146,90 @@ def _robot_capsules(inputs: VerifierInputs) -> tuple[RobotCapsules, tuple[int, .
         radius=np.array([c.radius for c in capsules], dtype=float),
     )
     return arrays, joint_ids
+
+
+def reach_parameters(params: SsmParameters, v_h_max: float) -> SsmParameters:
+    """Eq. (6) constants for pairs with a reach region: human approach speed ``v_h_max`` [m/s].
+
+    In ``constant`` mode the larger of ``v_h_constant`` and ``v_h_max``; with ``v_h_max = 0``
+    the person cannot move and the region's zero velocity gives ``v_h = 0`` in either mode.
+    """
+    v_h = max(v_h_max, params.v_h_constant if params.v_h_mode == "constant" else 0.0)
+    if v_h <= 0.0:
+        return params
+    return dataclasses.replace(params, v_h_mode="constant", v_h_constant=v_h)
+
+
+def evaluate_pairs(
+    kin: RunKinematics,
+    capsules: RobotCapsules,
+    human,
+    checked: np.ndarray,
+    params: SsmParameters,
+    reach_params: SsmParameters,
+) -> SsmEvaluation:
+    """Eq. (6) on every pair, with ``reach_params`` for the pairs whose human capsule is a
+    reach region (``human.reach``) and ``params`` for all others.
+
+    Without reach regions this is one :func:`evaluate_ssm`. Otherwise the segments that are a
+    reach region somewhere are evaluated on their own (once at the samples where they are one,
+    once elsewhere), the others together, and the parts are reduced as :func:`evaluate_ssm`
+    reduces over human capsules: smallest separation, worst-margin pair (ties go to the first
+    part), violations ordered by (sample, robot capsule, human capsule).
+    """
+    reach = np.asarray(human.reach, dtype=bool) & checked[:, None]
+
+    def part(cols: np.ndarray, rows: np.ndarray, p: SsmParameters) -> tuple:
+        arrays = (human.p0, human.p1, human.radius, human.v0, human.v1)
+        return cols, evaluate_ssm(kin, capsules, *(x[:, cols] for x in arrays), rows, p)
+
+    every = np.arange(reach.shape[1])
+    if not reach.any():
+        return part(every, checked, params)[1]
+    held = reach.any(axis=0)
+    parts = [part(every[~held], checked, params)] if (~held).any() else []
+    for j in every[held]:
+        parts.append(part(np.array([j]), checked & ~reach[:, j], params))
+        parts.append(part(np.array([j]), reach[:, j], reach_params))
+    K, R = kin.origin.shape[0], len(capsules.labels)
+    rows = np.stack([ev.checked for _, ev in parts])[:, :, None]  # (P, K, 1)
+    distance = np.min(np.where(rows, [ev.distance for _, ev in parts], np.inf), axis=0)
+    key = np.stack([np.where(np.isnan(ev.margin), -np.inf, ev.margin) for _, ev in parts])
+    best = np.argmin(np.where(rows, key, np.inf), axis=0)  # (K, R) part of the worst pair
+
+    def pick(per_part: list[np.ndarray]) -> np.ndarray:
+        return np.take_along_axis(np.stack(per_part), best[None], axis=0)[0]
+
+    worst_h = pick([np.where(ev.worst_human >= 0, cols[ev.worst_human], -1) for cols, ev in parts])
+    margin, v_max, v_rh = (
+        pick([getattr(ev, x) for _, ev in parts]) for x in ("margin", "v_max", "v_rh")
+    )
+    none = ~np.broadcast_to(checked[:, None], (K, R))
+    for x in (distance, margin, v_max, v_rh):
+        x[none] = np.nan
+    worst_h[none] = -1
+    found = [
+        np.column_stack([ev.violations[:, :2], cols[ev.violations[:, 2]]]) for cols, ev in parts
+    ]
+    violations = np.concatenate(found).astype(int)
+    values = np.concatenate([ev.violation_values for _, ev in parts])
+    order = np.lexsort((violations[:, 2], violations[:, 1], violations[:, 0]))
+    per_sample = (
+        np.where(np.isnan(distance), np.inf, distance).min(axis=1) if R else np.full(K, np.inf)
+    )
+    return SsmEvaluation(
+        checked=checked,
+        distance=distance,
+        margin=margin,
+        v_max=v_max,
+        v_rh=v_rh,
+        worst_human=worst_h,
+        violations=violations[order],
+        violation_values=values[order],
+        forms_disagree=sum(ev.forms_disagree for _, ev in parts),
+        closest_sample=int(np.argmin(per_sample)) if np.isfinite(per_sample).any() else -1,
+        robot_segments=parts[0][1].robot_segments,
+    )
 
 
 def _ssm_finding(
@@ -279,18 +390,15 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
 
     # human
     t_eval = np.where(np.isfinite(t), t, np.nanmin(t) if np.isfinite(t).any() else 0.0)
-    human = inputs.human.sample(t_eval, inputs.policy)
+    human = inputs.human.sample(t_eval, inputs.policy, grace=inputs.gap_grace)
     known = np.asarray(human.known, dtype=bool) & finite
-    ev = evaluate_ssm(
+    ev = evaluate_pairs(
         kin,
         capsules,
-        human.p0,
-        human.p1,
-        human.radius,
-        human.v0,
-        human.v1,
+        human,
         known,
         inputs.params,
+        reach_parameters(inputs.params, inputs.policy.v_h_max),
     )
     segments = tuple(inputs.human.segments)
     findings.append(_ssm_finding(ev, capsules.labels, segments, inputs.params.tol_v))
@@ -315,6 +423,14 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
         messages.append(
             f"internal cross-check: eq. (6) and its forward form disagreed on {ev.forms_disagree} "
             "pair(s); the pair counts as violated when either form says so"
+        )
+    reach_time = float(np.count_nonzero(np.asarray(human.reach).any(axis=1) & known)) * dt
+    if reach_time > 0:
+        messages.append(
+            f"long tracking gap: for {reach_time:.3g} s of the run a human segment was checked "
+            f"as the region reachable since its last observation (radius grown and approach "
+            f"speed taken at v_h_max = {inputs.policy.v_h_max:g} m/s, for up to max_bridge + "
+            f"sensor latency + dt = {inputs.policy.max_bridge + inputs.gap_grace:.3g} s)"
         )
     unknown_time = float(np.count_nonzero(~np.asarray(human.known, bool) & finite)) * dt
     if unknown_time > 0:

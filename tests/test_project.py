@@ -194,3 +194,16 @@ def test_tolerances_section(folder):
         load_project(write(folder, BASE + "tolerances: {tol_q: 0.1}\n"))
     with pytest.raises(ProjectError, match=r"tolerances\.tol_p: Input should be greater than 0"):
         load_project(write(folder, BASE + "tolerances: {tol_p: 0}\n"))
+
+
+def test_joint_limit_overrides(folder):
+    """joint_limits: per-joint lower/upper/velocity overrides reach the project as
+    JointLimit values; an unknown key or a non-positive speed is refused."""
+    text = BASE + "joint_limits: {panda_joint4: {upper: -1.85}, panda_joint1: {velocity: 1.0}}\n"
+    limits = load_project(write(folder, text)).joint_limits
+    assert limits["panda_joint4"].upper == -1.85 and limits["panda_joint4"].lower is None
+    assert limits["panda_joint1"].velocity == 1.0
+    with pytest.raises(ProjectError, match=r"joint_limits\.panda_joint4\.uper: unknown key"):
+        load_project(write(folder, BASE + "joint_limits: {panda_joint4: {uper: 1}}\n"))
+    with pytest.raises(ProjectError, match=r"joint_limits\.panda_joint1\.velocity"):
+        load_project(write(folder, BASE + "joint_limits: {panda_joint1: {velocity: 0}}\n"))

@@ -116,3 +116,22 @@ def test_read_run_rejects_a_plain_parquet(tmp_path):
     pd.DataFrame({"t": [0.0]}).to_parquet(path)
     with pytest.raises(RunFileError, match="no 'ssmcheck' metadata"):
         read_run(path)
+
+
+def test_joint_limit_file_errors_and_recording(tmp_path):
+    """--joint-limits: a misspelt key exits 2 naming joint and key; valid overrides are
+    recorded in the run metadata (so the verifier reloads the same limits)."""
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("panda_joint4: {uper: -1.85}\n")
+    common = ["simulate", "--robot", "panda", "--trajectory", str(TRAJECTORY)]
+    common += ["--human", str(NOBODY), "--controller", "nominal"]
+    result = ssmcheck(*common, "-o", str(tmp_path / "a.parquet"), "--joint-limits", str(bad))
+    assert result.returncode == 2 and "panda_joint4.uper: unknown key" in result.stderr
+    good = tmp_path / "good.yaml"
+    good.write_text("panda_joint1: {velocity: 1.5}\n")
+    out = tmp_path / "b.parquet"
+    result = ssmcheck(*common, "-o", str(out), "--joint-limits", str(good))
+    assert result.returncode == 0, result.stderr
+    run = read_run(out)
+    assert run.metadata.limit_overrides == {"panda_joint1": {"velocity": 1.5}}
+    assert run.metadata.joint_limits["panda_joint1"][2] == 1.5

@@ -103,6 +103,7 @@ def run_scenario(project: Project, scenario: Scenario, run_path: Path) -> Verifi
         scenario=scenario.name,
         capsules_file=project.capsules,
         tolerances=dict(project.tolerances),
+        limits=dict(project.joint_limits),
     )
     try:
         simulate(request, run_path)

@@ -4,6 +4,7 @@ Example (the bundled default at the repository root)::
 
     version: 1
     robot: panda                  # catalog name or URDF path (relative to this file)
+    joint_limits: {panda_joint4: {upper: -1.85}}   # optional URDF limit overrides
     cell: {ssm: {T_r: 0.15}}      # CellSettings (ssmcheck.cell), unknown keys rejected
     mpc: {horizon: 8}             # MpcSettings fields (ssmcheck.control.nmpc)
     controllers: [mpc]            # used by scenarios that do not name a controller
@@ -32,6 +33,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from ssmcheck.cell import CellSettings, describe_validation_error, parse_cell, read_yaml
 from ssmcheck.control.nmpc import MpcSettings
 from ssmcheck.errors import ProjectError
+from ssmcheck.robot.model import JointLimit
 
 __all__ = ["PROJECT_FILE", "Project", "Scenario", "bundled_project_path", "load_project"]
 
@@ -81,12 +83,21 @@ class TolerancesSection(_Strict):
     tol_o: float = Field(0.01, gt=0, description="path orientation tolerance [rad]")
 
 
+class JointLimitSection(_Strict):
+    """Override of one joint's URDF limits: position [rad or m], speed [rad/s or m/s]."""
+
+    lower: float | None = None
+    upper: float | None = None
+    velocity: float | None = Field(None, gt=0)
+
+
 class ProjectFile(_Strict):
     """The raw document; sections validated by their own models in :func:`load_project`."""
 
     version: Literal[1] = 1
     robot: str = Field(min_length=1)
     capsules: str | None = None
+    joint_limits: dict[str, JointLimitSection] = Field(default_factory=dict)
     cell: dict[str, Any] = Field(default_factory=dict)
     mpc: dict[str, Any] = Field(default_factory=dict)
     controllers: list[ControllerName] = Field(default_factory=lambda: ["mpc"], min_length=1)
@@ -118,11 +129,30 @@ class Project:
     scenarios: tuple[Scenario, ...]
     max_regression: float  # [-]
     tolerances: dict[str, float] = dataclasses.field(default_factory=dict)  # tol_p, tol_o
+    joint_limits: dict[str, JointLimit] = dataclasses.field(default_factory=dict)
 
     @property
     def folder(self) -> Path:
         """The folder the project's relative paths are resolved against."""
         return self.path.parent
+
+
+def load_joint_limits(path: Path) -> dict[str, JointLimit]:
+    """Read a YAML mapping ``joint -> {lower, upper, velocity}`` of URDF limit overrides."""
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise ProjectError(
+            "expected a mapping joint -> {lower, upper, velocity}", file=path, field="joint_limits"
+        )
+    limits = {}
+    for joint, values in data.items():
+        try:
+            section = JointLimitSection.model_validate(values)
+        except ValidationError as error:
+            problem, field = describe_validation_error(error)
+            raise ProjectError(problem, file=path, field=f"{joint}.{field}") from error
+        limits[str(joint)] = JointLimit(**section.model_dump())
+    return limits
 
 
 def bundled_project_path() -> Path:
@@ -167,6 +197,7 @@ def load_project(path: str | Path) -> Project:
         scenarios=_expand(raw, folder, path),
         max_regression=raw.gate.max_regression,
         tolerances=raw.tolerances.model_dump(),
+        joint_limits={j: JointLimit(**v.model_dump()) for j, v in raw.joint_limits.items()},
     )
 
 

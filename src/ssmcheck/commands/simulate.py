@@ -26,6 +26,12 @@ def simulate_command(
     planned_csv: Annotated[
         Path | None, typer.Option("--planned-csv", help="Also write t, q, u as CSV.")
     ] = None,
+    joint_limits: Annotated[
+        Path | None,
+        typer.Option(
+            "--joint-limits", help="YAML: joint -> {lower, upper, velocity} URDF overrides."
+        ),
+    ] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output.")] = False,
 ) -> None:
     """Run the NMPC (or the baseline) closed loop against recorded human motion."""
@@ -33,6 +39,7 @@ def simulate_command(
 
     from ssmcheck.cell import load_cell
     from ssmcheck.control.nmpc import MpcSettings
+    from ssmcheck.project import load_joint_limits
     from ssmcheck.sim.simulate import CONTROLLERS, SimulationRequest, simulate
 
     if controller not in CONTROLLERS:
@@ -69,6 +76,7 @@ def simulate_command(
         controller=controller,  # type: ignore[arg-type]
         mpc=settings,
         scenario=f"{trajectory.stem}+{human.stem}",
+        limits=load_joint_limits(joint_limits) if joint_limits else {},
     )
     console = Console(stderr=True)
     with Progress(

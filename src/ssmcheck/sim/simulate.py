@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Literal
@@ -18,7 +19,7 @@ from ssmcheck.errors import UsageError
 from ssmcheck.human import load_human_trace
 from ssmcheck.path import load_trajectory
 from ssmcheck.robot.capsules import capsule_labels
-from ssmcheck.robot.model import RobotModel, file_sha256, load_robot
+from ssmcheck.robot.model import JointLimit, RobotModel, file_sha256, load_robot
 from ssmcheck.sim.closed_loop import LoopResult, run_closed_loop
 from ssmcheck.sim.run_file import InputFile, RunMetadata, write_run
 
@@ -43,6 +44,7 @@ class SimulationRequest:
     scenario: str = ""
     capsules_file: Path | None = None
     tolerances: dict[str, float] = field(default_factory=lambda: dict(DEFAULT_TOLERANCES))
+    limits: dict[str, JointLimit] = field(default_factory=dict)  # URDF limit overrides
 
 
 @dataclass(frozen=True)
@@ -76,20 +78,20 @@ def simulate(
     on_step=None,
     robot: RobotModel | None = None,
 ) -> SimulationOutcome:
-    """Run one scenario and write the run file ``output`` (Parquet)."""
+    """Run one scenario and write the run file ``output`` (Parquet).
+
+    ``robot`` may be preloaded (e.g. to reuse its fitted capsules); it must have been loaded
+    with ``request.robot``, ``request.limits`` and the cell's base pose, since the run file
+    records those — not the object — for the verifier to reload.
+    """
     cell = request.cell
-    if robot is None:
-        robot = load_robot(
-            request.robot,
-            base_pose=cell.robot_base.matrix(),
-            capsules=request.capsules_file or "fit",
-        )
     trajectory = load_trajectory(request.trajectory)
-    if trajectory.task_frame != robot.task_frame:
+    if robot is None or trajectory.task_frame != robot.task_frame:
         robot = load_robot(
             request.robot,
             task_frame=trajectory.task_frame,
             base_pose=cell.robot_base.matrix(),
+            limits=request.limits,
             capsules=request.capsules_file or "fit",
         )
     q0 = trajectory.start_configuration(robot)
@@ -139,6 +141,10 @@ def simulate(
                 capsule_labels([c.link for c in robot.capsules]), robot.capsules, strict=True
             )
         ],
+        limit_overrides={
+            joint: {k: float(v) for k, v in dataclasses.asdict(limit).items() if v is not None}
+            for joint, limit in request.limits.items()
+        },
         capsules_file=_input(request.capsules_file) if request.capsules_file else None,
         urdf=InputFile(path=str(robot.urdf_path), sha256=robot.urdf_sha256),
         trajectory=_input(request.trajectory),

@@ -225,6 +225,24 @@ def test_measure_holds_and_grows_in_short_gap() -> None:
     assert not late.known[0] and np.isnan(late.p0).all()
 
 
+def test_measure_held_segment_is_a_reach_region_and_prediction_grows_it() -> None:
+    """Same gap as above (segment 0 lost from 0.45 s, measured at 0.5 s with 25 ms latency):
+    the held segment has zero velocity, reach True and growth v_h_max = 2 m/s; the tracked
+    segment keeps its velocity V1, reach False, growth 0. Predicted 0.1 s past the frame
+    stamp (0.47 s), the held radius is 0.12 + 2.0 * 0.1 = 0.32 m and it does not move; the
+    tracked one moves by 0.1 V1 with its radius unchanged (0.2 m)."""
+    tr = linear_trace({0: list(range(45, 70))})
+    m = tr.measure(0.5, 0.025)
+    assert m.reach[0].tolist() == [True, False]
+    assert_allclose(m.growth[0], [2.0, 0.0])
+    assert_allclose(m.v0[0, 0], 0.0) and assert_allclose(m.v1[0, 0], 0.0)
+    assert_allclose(m.v0[0, 1], V1, atol=1e-9)
+    pred = predict(m, np.array([0.57]))
+    assert_allclose(pred.radius[0], [0.32, 0.2], atol=1e-12)
+    assert_allclose(pred.p0[0, 0], m.p0[0, 0], atol=1e-12)
+    assert_allclose(pred.p0[0, 1], m.p0[0, 1] + 0.1 * V1, atol=1e-9)
+
+
 def test_measure_unknown_before_start_after_end_and_before_first_seen() -> None:
     """No frame yet, the recording over, a segment never seen so far, or seen only once (no
     velocity yet): unknown."""

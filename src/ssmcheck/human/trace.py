@@ -55,7 +55,11 @@ class HumanCapsules:
             :meth:`HumanTrace.sample`, inside the grace window of a long gap): the segment is
             held at its last observation, its radius grown by ``v_h_max (t - t_last)``, its
             velocity zero; the person's approach speed there is unknown and must be taken as
-            ``v_h_max``. Default: False everywhere.
+            ``v_h_max``. :meth:`HumanTrace.measure` sets it for a segment held over a short
+            gap (causal: the controller cannot know where the person went). Default: False.
+        growth: (T, S) rate [m/s] at which a reach region keeps growing with time:
+            ``v_h_max`` where ``reach``, else 0; :func:`predict` grows the radius with it and a
+            controller takes ``v_h >= growth``. Default: 0 everywhere.
     """
 
     t: np.ndarray
@@ -66,6 +70,7 @@ class HumanCapsules:
     v1: np.ndarray
     known: np.ndarray
     reach: np.ndarray | None = None
+    growth: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         t = _frozen(self.t)
@@ -75,6 +80,9 @@ class HumanCapsules:
         reach = self.reach
         if reach is None:
             reach = np.zeros((max(n, 0), max(s, 0)), dtype=bool)
+        growth = self.growth
+        if growth is None:
+            growth = np.zeros((max(n, 0), max(s, 0)))
         shapes = {
             "t": (t, (n,)),
             "p0": (p0, (n, s, 3)),
@@ -84,6 +92,7 @@ class HumanCapsules:
             "v1": (_frozen(self.v1), (n, s, 3)),
             "known": (_frozen(self.known, bool), (n,)),
             "reach": (_frozen(reach, bool), (n, s)),
+            "growth": (_frozen(growth), (n, s)),
         }
         for name, (value, shape) in shapes.items():
             if n < 0 or s < 0 or value.shape != shape:
@@ -332,7 +341,15 @@ class HumanTrace:
         radius[~known] = np.nan
         reach &= known[:, None]
         return HumanCapsules(
-            tq, pos[..., :3], pos[..., 3:], radius, vel[..., :3], vel[..., 3:], known, reach
+            tq,
+            pos[..., :3],
+            pos[..., 3:],
+            radius,
+            vel[..., :3],
+            vel[..., 3:],
+            known,
+            reach,
+            np.where(reach, policy.v_h_max, 0.0),
         )
 
     def measure(
@@ -351,7 +368,9 @@ class HumanTrace:
         whose newest frames are missing is held at its last tracked frame with its radius grown
         by ``v_h_max * (t - latency - t_last)`` while that is at most ``max_bridge``; beyond,
         before a segment is first seen, or when ``t - latency`` is outside the recording, the
-        human is unknown. A held segment keeps its last velocity (``reach`` stays False).
+        human is unknown. A held segment is a reach region: zero velocity, ``reach`` True and
+        ``growth = v_h_max``, so that the prediction keeps growing it and the controller takes
+        the person's approach speed as ``v_h_max`` there (as the verifier does).
 
         Args:
             t: current time [s].
@@ -392,6 +411,8 @@ class HumanTrace:
         vel = self._causal_velocities(velocity_window)[a, np.arange(s)]
         if not np.all(np.isfinite(vel)):
             return unknown
+        held = stale > 0
+        vel = np.where(held[:, None], 0.0, vel)
         pos = self._values[a, np.arange(s)]  # type: ignore[attr-defined]
         radius = self.radius + policy.v_h_max * stale
         return HumanCapsules(
@@ -402,6 +423,8 @@ class HumanTrace:
             vel[None, :, :3],
             vel[None, :, 3:],
             np.array([True]),
+            held[None],
+            np.where(held, policy.v_h_max, 0.0)[None],
         )
 
 
@@ -413,7 +436,8 @@ def predict(measurement: HumanCapsules, times: npt.ArrayLike) -> HumanCapsules:
         times: (T,) future times tau [s].
 
     Returns:
-        Capsules at ``times``; radius, velocity and ``known`` are those of the measurement.
+        Capsules at ``times``; velocity, ``known`` and ``reach`` are those of the measurement;
+        the radius grows by ``growth (tau - t_meas)`` for reach regions (never shrinks).
     """
     if measurement.t.size != 1:
         raise HumanTraceError(
@@ -429,9 +453,10 @@ def predict(measurement: HumanCapsules, times: npt.ArrayLike) -> HumanCapsules:
         tau,
         measurement.p0 + measurement.v0 * dt,
         measurement.p1 + measurement.v1 * dt,
-        np.repeat(measurement.radius, n, axis=0),
+        measurement.radius + measurement.growth * np.maximum(dt[..., 0], 0.0),
         np.repeat(measurement.v0, n, axis=0),
         np.repeat(measurement.v1, n, axis=0),
         np.repeat(measurement.known, n),
         np.repeat(measurement.reach, n, axis=0),
+        np.repeat(measurement.growth, n, axis=0),
     )

@@ -1,10 +1,13 @@
 """Benchmark: time per control step of the NMPC, RTI + HPIPM against the IPOPT full solve.
 
-Run: ``python bench/mpc_step.py [--steps 300] [--ipopt-steps 60]``. Panda, bundled reel
-insertion, the scripted arm next to the elbow (the constrained case). For N = 8 and N = 20,
-both solvers run the same closed loop in this process; printed: median and p90 of the
-controller's time per step (``Command.solve_time``: linearisation, QP build, solve and
-checks — Python overhead included), their ratio, and the real-time factor of the whole
+Run: ``python bench/mpc_step.py [--steps 300] [--ipopt-steps 60] [--no-compiled]``. Panda,
+bundled reel insertion, the scripted arm next to the elbow (the constrained case). For N = 8
+and N = 20 the same closed loop runs in this process with RTI + HPIPM, the linearisation in
+CasADi's virtual machine (``VM``) and compiled to C with gcc (``compiled``,
+``MpcSettings(compiled=True)``; built once and cached, see ``ssmcheck.control.codegen``), and
+with the IPOPT full solve. Printed: median and p90 of the controller's time per step
+(``Command.solve_time``: linearisation, QP build, solve and checks — Python overhead
+included), the IPOPT/RTI ratio of the medians, and the real-time factor of the whole
 simulation (simulated seconds per wall-clock second). Nothing here is asserted.
 """
 
@@ -27,7 +30,9 @@ from ssmcheck.sim.closed_loop import run_closed_loop
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def measure(robot, trajectory, human, cell, horizon: int, solver: str, steps: int):
+def measure(
+    robot, trajectory, human, cell, horizon: int, solver: str, steps: int, compiled: bool = False
+):
     """Closed loop for ``steps`` periods; returns (solve times [s], wall time [s], sim [s])."""
     problem = ControlProblem(
         robot=robot,
@@ -36,7 +41,8 @@ def measure(robot, trajectory, human, cell, horizon: int, solver: str, steps: in
         ssm=cell.ssm.parameters(),
         dt=cell.control_period,
     )
-    controller = NmpcController(problem, MpcSettings(horizon=horizon, solver=solver))
+    settings = MpcSettings(horizon=horizon, solver=solver, compiled=compiled)
+    controller = NmpcController(problem, settings)
     start = time.perf_counter()
     loop = run_closed_loop(
         problem,
@@ -58,6 +64,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=300, help="RTI steps per horizon")
     parser.add_argument("--ipopt-steps", type=int, default=60, help="IPOPT steps per horizon")
+    parser.add_argument(
+        "--no-compiled", action="store_true", help="skip the gcc-compiled linearisation"
+    )
     args = parser.parse_args()
     robot = load_robot("panda")
     trajectory = load_trajectory(ROOT / "trajectories" / "reel_insertion_panda.yaml")
@@ -65,23 +74,29 @@ def main() -> None:
     cell = CellSettings()
     # Start where the arm is next to the elbow: skip nothing, the first 3 s include its arrival.
     print(
-        f"{'N':>3} {'solver':<12} {'median [ms]':>12} {'p90 [ms]':>10} {'steps':>6} "
+        f"{'N':>3} {'solver':<22} {'median [ms]':>12} {'p90 [ms]':>10} {'steps':>6} "
         f"{'RT factor':>10}  statuses"
     )
+    variants = [("rti", False, args.steps, "RTI+HPIPM (VM)")]
+    if not args.no_compiled:
+        variants.append(("rti", True, args.steps, "RTI+HPIPM (compiled)"))
+    variants.append(("ipopt", False, args.ipopt_steps, "IPOPT full"))
     for horizon in (8, 20):
         results = {}
-        for solver, steps in (("rti", args.steps), ("ipopt", args.ipopt_steps)):
+        for solver, compiled, steps, label in variants:
             times, wall, simulated, statuses = measure(
-                robot, trajectory, human, cell, horizon, solver, steps
+                robot, trajectory, human, cell, horizon, solver, steps, compiled
             )
             median, p90 = np.median(times) * 1e3, np.percentile(times, 90) * 1e3
-            results[solver] = median
-            label = "RTI+HPIPM" if solver == "rti" else "IPOPT full"
+            results[label] = median
             print(
-                f"{horizon:>3} {label:<12} {median:>12.3f} {p90:>10.3f} {len(times):>6} "
+                f"{horizon:>3} {label:<22} {median:>12.3f} {p90:>10.3f} {len(times):>6} "
                 f"{simulated / wall:>10.2f}  {statuses}"
             )
-        print(f"{horizon:>3} ratio IPOPT/RTI (medians): {results['ipopt'] / results['rti']:.1f}x")
+        for label, median in results.items():
+            if label != "IPOPT full":
+                ratio = results["IPOPT full"] / median
+                print(f"{horizon:>3} ratio IPOPT / {label} (medians): {ratio:.1f}x")
 
 
 if __name__ == "__main__":

@@ -1,10 +1,18 @@
 """CasADi functions that linearise the NMPC constraints around a guess (one call per step).
 
 For every stage of the horizon at once (``Function.map``): task-frame position and rotation,
-task Jacobian ``J_T(q)`` (m x n), ``d(J_T(q) u)/dq`` (m x n), the cell-frame endpoints of
-every robot capsule and the linear Jacobians of those endpoints as points fixed to their
-links. The velocity of any point of a capsule axis is affine in the point (rigid body), so
-endpoint Jacobians are enough for the SSM rows: ``J_c = (1 - sigma) J_p0 + sigma J_p1``.
+task Jacobian ``J_T(q)`` (m x n), optionally ``d(J_T(q) u)/dq`` (m x n), the cell-frame
+endpoints of every robot capsule and the linear Jacobians of those endpoints as points fixed
+to their links. The velocity of any point of a capsule axis is affine in the point (rigid
+body), so endpoint Jacobians are enough for the SSM rows: ``J_c = (1 - sigma) J_p0 + sigma
+J_p1``.
+
+All values of one stage come out as one column of a single output matrix (one conversion to
+numpy per call), and the expression graph is built with common-subexpression elimination
+(the capsule points repeat the forward kinematics of their links): the same operations on
+the same inputs, evaluated once. ``compiled=True`` generates C for the mapped function and
+builds it with gcc (:mod:`ssmcheck.control.codegen`, cached on disk); without gcc it falls
+back to CasADi's virtual machine with a warning.
 """
 
 from __future__ import annotations
@@ -14,6 +22,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ssmcheck.control.codegen import compile_function
 from ssmcheck.robot.casadi_kinematics import CasadiKinematics
 from ssmcheck.robot.model import RobotModel
 
@@ -25,7 +34,7 @@ class Linearisation:
     position: np.ndarray  # (N, 3) task-frame position [m]
     rotation: np.ndarray  # (N, 3, 3) task-frame rotation
     J_task: np.ndarray  # (N, m, n) task Jacobian (linear rows, then angular for m = 6)
-    dJu_dq: np.ndarray  # (N, m, n) derivative of J_task(q) u with respect to q
+    dJu_dq: np.ndarray | None  # (N, m, n) d(J_task(q) u)/dq, or None when not requested
     capsule_p0: np.ndarray  # (N, R, 3) capsule axis start [m]
     capsule_p1: np.ndarray  # (N, R, 3) capsule axis end [m]
     J_p0: np.ndarray  # (N, R, 3, n) linear Jacobian of the axis start
@@ -33,21 +42,40 @@ class Linearisation:
 
 
 class Lineariser:
-    """Builds the symbolic model once; ``evaluate(Q, U)`` linearises all stages in one call."""
+    """Builds the symbolic model once; ``evaluate(Q, U)`` linearises all stages in one call.
 
-    def __init__(self, robot: RobotModel, task_dim: int, stages: int) -> None:
+    Args:
+        robot: the robot model.
+        task_dim: m = 3 (position task) or 6 (pose task).
+        stages: number of stages evaluated per call.
+        with_dJu_dq: also compute ``d(J_T(q) u)/dq`` (no controller needs it today).
+        compiled: evaluate generated, gcc-compiled C instead of CasADi's virtual machine.
+    """
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        task_dim: int,
+        stages: int,
+        *,
+        with_dJu_dq: bool = False,
+        compiled: bool = False,
+    ) -> None:
         self.n = robot.nq
         self.m = task_dim
         self.R = len(robot.capsules)
         self.stages = stages
+        self.with_dJu_dq = with_dJu_dq
+        n, m, R = self.n, self.m, self.R
         kin = CasadiKinematics(robot)
-        q = ca.SX.sym("q", self.n)
-        u = ca.SX.sym("u", self.n)
+        q = ca.SX.sym("q", n)
+        u = ca.SX.sym("u", n)
         rotation, position = kin.task_pose(q)
-        J_full = kin.task_jacobian(q)
-        J = J_full[: self.m, :]
-        dJu_dq = ca.jacobian(ca.mtimes(J, u), q)
-        points0, points1, jac0, jac1 = [], [], [], []
+        J = kin.task_jacobian(q)[:m, :]
+        points0: list[ca.SX] = []
+        points1: list[ca.SX] = []
+        jac0: list[ca.SX] = []
+        jac1: list[ca.SX] = []
         for capsule in robot.capsules:
             for local, points, jacobians in (
                 (capsule.p0, points0, jac0),
@@ -55,31 +83,61 @@ class Lineariser:
             ):
                 p = kin.point_position(q, capsule.joint_id, ca.DM(np.asarray(local, float)))
                 points.append(p)
-                jacobians.append(ca.jacobian(p, q))
-        empty = ca.SX.zeros(3, 0)
-        P0 = ca.horzcat(*points0) if points0 else empty
-        P1 = ca.horzcat(*points1) if points1 else empty
-        JP0 = ca.vertcat(*jac0) if jac0 else ca.SX.zeros(0, self.n)
-        JP1 = ca.vertcat(*jac1) if jac1 else ca.SX.zeros(0, self.n)
-        single = ca.Function(
-            "linearise",
-            [q, u],
-            [position, ca.reshape(rotation, 9, 1), J, dJu_dq, P0, P1, JP0, JP1],
-        )
-        self._mapped = single.map(stages)
+                jacobians.append(ca.vec(ca.jacobian(p, q)))
+        # One column per stage: [position 3 | vec(R) 9 | vec(J) m n | P0 3R | P1 3R |
+        # vec(J_p0) 3nR | vec(J_p1) 3nR | vec(dJu_dq) m n] (vec: column-major).
+        blocks = [position, ca.vec(rotation), ca.vec(J), *points0, *points1, *jac0, *jac1]
+        sizes = [3, 9, m * n, 3 * R, 3 * R, 3 * n * R, 3 * n * R]
+        inputs = [q]
+        if with_dJu_dq:
+            blocks.append(ca.vec(ca.jacobian(ca.mtimes(J, u), q)))
+            sizes.append(m * n)
+            inputs.append(u)
+        self._offsets = np.concatenate([[0], np.cumsum(sizes)])
+        flat = ca.densify(ca.vertcat(*blocks))  # the buffer below writes nonzeros only
+        single = ca.Function("ssmcheck_linearise", inputs, [flat], {"cse": True})
+        self.vm_function = single.map(stages)
+        self.compiled = False
+        mapped = self.vm_function
+        if compiled:
+            built = compile_function(self.vm_function)
+            if built is not None:
+                mapped = built
+                self.compiled = True
+        # Evaluation through a FunctionBuffer bound to numpy arrays: no DM conversion. A
+        # (rows, cols) CasADi matrix is column-major, i.e. a C-ordered (cols, rows) array.
+        self._function = mapped
+        self._q_in = np.zeros((stages, n))
+        self._u_in = np.zeros((stages, n))
+        self._out = np.zeros((stages, int(self._offsets[-1])))
+        self._buffer, self._trigger = mapped.buffer()
+        self._buffer.set_arg(0, memoryview(self._q_in))  # type: ignore[call-arg, arg-type]
+        if with_dJu_dq:
+            self._buffer.set_arg(1, memoryview(self._u_in))  # type: ignore[call-arg, arg-type]
+        self._buffer.set_res(0, memoryview(self._out))  # type: ignore[call-arg, arg-type]
 
-    def evaluate(self, Q: np.ndarray, U: np.ndarray) -> Linearisation:
-        """Linearise at guesses ``Q`` (N, n) [rad] and ``U`` (N, n) [rad/s]."""
+    def evaluate(self, Q: np.ndarray, U: np.ndarray | None = None) -> Linearisation:
+        """Linearise at guesses ``Q`` (N, n) [rad] (and ``U`` (N, n) [rad/s] for dJu_dq)."""
         N, n, m, R = self.stages, self.n, self.m, self.R
-        out = self._mapped(Q.T, U.T)
-        pos, rot, J, dJ, P0, P1, JP0, JP1 = (o.full() for o in out)
+        self._q_in[...] = Q
+        if self.with_dJu_dq:
+            if U is None:
+                raise ValueError("this Lineariser computes dJu_dq: pass U")
+            self._u_in[...] = U
+        self._trigger()
+        flat = self._out.copy()  # (N, F); the returned arrays outlive the next call
+        o = self._offsets
         return Linearisation(
-            position=pos.T,
-            rotation=rot.T.reshape(N, 3, 3).transpose(0, 2, 1),
-            J_task=J.reshape(m, N, n).transpose(1, 0, 2),
-            dJu_dq=dJ.reshape(m, N, n).transpose(1, 0, 2),
-            capsule_p0=P0.reshape(3, N, R).transpose(1, 2, 0),
-            capsule_p1=P1.reshape(3, N, R).transpose(1, 2, 0),
-            J_p0=JP0.reshape(R, 3, N, n).transpose(2, 0, 1, 3),
-            J_p1=JP1.reshape(R, 3, N, n).transpose(2, 0, 1, 3),
+            position=flat[:, o[0] : o[1]],
+            rotation=flat[:, o[1] : o[2]].reshape(N, 3, 3).transpose(0, 2, 1),
+            J_task=flat[:, o[2] : o[3]].reshape(N, n, m).transpose(0, 2, 1),
+            dJu_dq=(
+                flat[:, o[7] : o[8]].reshape(N, n, m).transpose(0, 2, 1)
+                if self.with_dJu_dq
+                else None
+            ),
+            capsule_p0=flat[:, o[3] : o[4]].reshape(N, R, 3),
+            capsule_p1=flat[:, o[4] : o[5]].reshape(N, R, 3),
+            J_p0=flat[:, o[5] : o[6]].reshape(N, R, n, 3).transpose(0, 1, 3, 2),
+            J_p1=flat[:, o[6] : o[7]].reshape(N, R, n, 3).transpose(0, 1, 3, 2),
         )

@@ -19,32 +19,52 @@ Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input
 - Bounds (13) on ``q``, ``u``, ``s``, ``alpha``; cost (14) ``W_a (1-alpha)^2 + W_u |u|^2``.
 
 One SQP step per control period (RTI, Gauss–Newton; the cost is already quadratic), warm
-started by shifting, solved with HPIPM (robust mode) through ``casadi.conic`` with the OCP
-structure given explicitly. The QP's status and the executed step (speeds, joint limits, true
-path error from pinocchio, every SSM pair) are checked on every step; a failure retries once
-from a cold guess, then returns the safe stop ``u = 0, alpha = 0`` with the reason.
-``solver="ipopt"`` is the reference full solve: the same NLP solved to convergence by
-Gauss–Newton SQP (re-linearising until the step is below ``sqp_step_tol``), each subproblem
-solved by IPOPT.
+started by shifting, solved with HPIPM (robust mode, started from the shifted primal guess)
+through ``casadi.conic`` with the OCP structure given explicitly. The QP's status and the
+executed step (speeds, joint limits, true path error from pinocchio, every SSM pair) are
+checked on every step; a failure retries once from a cold guess, then returns the safe stop
+``u = 0, alpha = 0`` with the reason. ``solver="ipopt"`` is the reference full solve: the same
+NLP solved to convergence by Gauss–Newton SQP (re-linearising until the step is below
+``sqp_step_tol``), each subproblem solved by IPOPT.
+
+How a step is computed (the control period is a few milliseconds): all stages are linearised
+by one CasADi call (:mod:`.linearisation`, optionally compiled C); the path coordinate is
+rolled out on Python floats (:class:`.scalar_timing.ScalarTiming`); the pair geometry of all
+stages comes from one vectorised call (or a C kernel with ``compiled=True``); the QP is
+written straight into the nonzero vector of ``A`` through index arrays built once per layout
+(:class:`_QpLayout`); the variables fixed by their bounds (``x_0``, ``xi_0``) are eliminated
+before HPIPM; and numpy arrays reach CasADi through function buffers, not DM conversions.
 """
 
 from __future__ import annotations
 
 import time
 from dataclasses import asdict, dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import casadi as ca
 import numpy as np
+import pinocchio as pin
 
 from ssmcheck.control.base import STATUS_HUMAN_UNKNOWN, STATUS_OK, Command, PairLog
-from ssmcheck.control.linearisation import Lineariser
+from ssmcheck.control.capsule_pairs import pairwise_distances
+from ssmcheck.control.capsule_pairs_c import compiled_pairwise_distances
+from ssmcheck.control.linearisation import Linearisation, Lineariser
 from ssmcheck.control.problem import ControlProblem
-from ssmcheck.control.ssm_geometry import pair_geometry
+from ssmcheck.control.ssm_geometry import PairGeometry, pair_geometry
 from ssmcheck.human import HumanCapsules, predict
 from ssmcheck.robot.capsules import capsule_labels
 
 _INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
+_HPIPM_OPTIONS: dict[str, Any] = {
+    "mode": "robust",
+    "iter_max": 200,
+    "res_g_max": 1e-6,
+    "res_b_max": 1e-8,
+    "res_d_max": 1e-8,
+    "res_m_max": 1e-8,
+    "warm_start": 1,  # start from the primal guess (the shifted solution): fewer iterations
+}
 
 
 @dataclass(frozen=True)
@@ -64,6 +84,7 @@ class MpcSettings:
     max_sqp_iterations: int = 30  # [-] full solve only
     sqp_step_tol: float = 1e-8  # [rad/s] full solve: stop when the step is this small
     check_tol: float = 1e-6  # tolerance of the stage-0 constraint check [m/s]
+    compiled: bool = False  # linearisation and capsule distances as gcc-compiled C (cached)
 
     def __post_init__(self) -> None:
         from ssmcheck.errors import ProjectError
@@ -107,7 +128,11 @@ class NmpcController:
         self.R = len(robot.capsules)
         self.robot_radius = np.array([c.radius for c in robot.capsules], dtype=float)
         self.capsule_labels = capsule_labels([c.link for c in robot.capsules])
-        self.lineariser = Lineariser(robot, self.m, self.N + 1)
+        self.lineariser = Lineariser(robot, self.m, self.N + 1, compiled=self.settings.compiled)
+        self._pin_data = robot.model.createData()
+        self._distances = pairwise_distances
+        if self.settings.compiled:
+            self._distances = compiled_pairwise_distances() or pairwise_distances
         self.nx = self.n + 1
         self.nw = self.n + 3  # u, alpha, slack xi, error contraction beta
         self._qp_cache: dict[int, _QpLayout] = {}
@@ -155,13 +180,15 @@ class NmpcController:
     def _rollout(self, q: np.ndarray, s: float, U: np.ndarray, A: np.ndarray):
         """Rollout of the guess with the model's exact dynamics: Q (N+1, n), S (N+1,)."""
         N = self.N
-        Q = np.empty((N + 1, self.n))
-        S = np.empty(N + 1)
-        Q[0], S[0] = q, s
+        steps = np.empty((N + 1, self.n))
+        steps[0] = q
+        steps[1:] = self.problem.dt * U
+        Q = np.cumsum(steps, axis=0)  # sequential sums: q_{k+1} = q_k + dt u_k
+        S = [float(s)]
+        predict_s = self.problem.predict_s
         for k in range(N):
-            Q[k + 1] = Q[k] + self.problem.dt * U[k]
-            S[k + 1] = self.problem.predict_s(S[k], A[k])
-        return Q, S
+            S.append(predict_s(S[k], A[k]))
+        return Q, np.array(S)
 
     def _layout(self, S_h: int) -> _QpLayout:
         layout = self._qp_cache.get(S_h)
@@ -180,7 +207,7 @@ class NmpcController:
         full = self.settings.solver == "ipopt"
         iterations = self.settings.max_sqp_iterations if full else 1
         for _ in range(iterations):
-            W, status, lin, geometry = self._sqp_step(t, q, s, human, U, A, B)
+            W, status, ssm = self._sqp_step(t, q, s, human, U, A, B)
             if status != STATUS_OK:
                 self._guess_U = None
                 return None, 0.0, status, ()
@@ -190,98 +217,91 @@ class NmpcController:
             if step < self.settings.sqp_step_tol:
                 break
         u0, alpha0 = U[0].copy(), float(A[0])
-        status, pairs_log = self._check_stage0(q, s, u0, alpha0, lin, geometry, human)
+        status, pairs_log = self._check_stage0(q, s, u0, alpha0, ssm, human)
         if status != STATUS_OK:
             self._guess_U = None
             return None, 0.0, status, ()
         self._guess_U, self._guess_alpha, self._guess_beta = U.copy(), A.copy(), B.copy()
         return u0, alpha0, STATUS_OK, pairs_log
 
+    def _ssm_rows(self, t: float, human: HumanCapsules, lin: Linearisation) -> _SsmRows | None:
+        """Pair geometry against the predicted human and the SSM row coefficients ``n^T J_c``."""
+        S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
+        if S_h == 0 or self.R == 0:
+            return None
+        N = self.N
+        # Predicted human at the N stage instants (constant velocity from the measurement).
+        pred = predict(human, t + self.problem.dt * np.arange(N))
+        geometry = pair_geometry(
+            lin.capsule_p0[:N],
+            lin.capsule_p1[:N],
+            self.robot_radius,
+            pred.p0,
+            pred.p1,
+            pred.radius,
+            pred.v0,
+            pred.v1,
+            self.problem.ssm,
+            self.settings.human_margin,
+            self._distances,
+        )
+        # J_c = (1 - sigma) J_p0 + sigma J_p1 per pair; row coefficients n^T J_c (N, R, S, n).
+        sig = geometry.sigma[..., None, None]
+        Jc = (1.0 - sig) * lin.J_p0[:N, :, None] + sig * lin.J_p1[:N, :, None]
+        coefficients = np.einsum("krsa,krsan->krsn", geometry.normal, Jc)
+        # Rows per robot capsule, most constraining human capsule first.
+        order = np.argsort(geometry.v_max + 1e-9 * geometry.d, axis=-1)
+        return _SsmRows(geometry, coefficients, order)
+
     def _sqp_step(self, t, q, s, human, U, A, B):
-        """Linearise at the guess, build the QP, solve it: ``(W, status, lin, geometry)``."""
-        p, st = self.problem, self.settings
-        N, n, m, dt = self.N, self.n, self.m, p.dt
+        """Linearise at the guess, build the QP, solve it: ``(W, status, ssm)``."""
+        p = self.problem
+        N, dt = self.N, p.dt
         Q, S = self._rollout(q, s, U, A)
-        lin = self.lineariser.evaluate(Q, np.vstack([U, U[-1:]]))
+        lin = self.lineariser.evaluate(Q)
         S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
         layout = self._layout(S_h)
+        ssm = self._ssm_rows(t, human, lin)
 
-        # Predicted human at the N stage instants (constant velocity from the measurement).
-        stage_times = t + dt * np.arange(N)
-        geometry = None
-        if S_h > 0 and self.R > 0:
-            pred = predict(human, stage_times)
-            geometry = pair_geometry(
-                lin.capsule_p0[:N],
-                lin.capsule_p1[:N],
-                self.robot_radius,
-                pred.p0,
-                pred.p1,
-                pred.radius,
-                pred.v0,
-                pred.v1,
-                p.ssm,
-                st.human_margin,
-            )
+        # ---- dynamics gap k: A x_k + B w_k - x_{k+1} = rhs (s part linearised)
+        ds = np.array([p.predict_s_jacobian(S[k], A[k]) for k in range(N)]).reshape(N, 2)
+        ds_ds, ds_da = ds[:, 0], ds[:, 1]
+        gap_rhs = ds_ds * S[:N] + ds_da * A - S[1:]
 
-        qp = layout.new_matrices()
-        for k in range(N):
-            # ---- dynamics gap k: A x_k + B w_k - x_{k+1} = rhs (s part linearised)
-            ds_ds, ds_da = p.predict_s_jacobian(S[k], A[k])
-            g0 = layout.gap_row(k)
-            xk, wk, xk1 = layout.x_col(k), layout.w_col(k), layout.x_col(k + 1)
-            qp.A[g0 : g0 + n, xk : xk + n] = np.eye(n)
-            qp.A[g0 : g0 + n, wk : wk + n] = dt * np.eye(n)
-            qp.A[g0 : g0 + n, xk1 : xk1 + n] = -np.eye(n)
-            qp.A[g0 + n, xk + n] = ds_ds
-            qp.A[g0 + n, wk + n] = ds_da
-            qp.A[g0 + n, xk1 + n] = -1.0
-            qp.lba[g0 + n] = qp.uba[g0 + n] = ds_ds * S[k] + ds_da * A[k] - S[k + 1]
+        # ---- path preservation, position level: err(x_{k+1}) = beta_k err(x_k), with
+        # err(q, s) = x_des(s) - FK(q), q_{k+1} = q_k + dt u_k, s_{k+1} = f(s_k, alpha_k).
+        # beta in [0, 1] (cost W_beta beta^2: deadbeat preferred) contracts the error and
+        # lets a full stop (u = 0, alpha = 0, beta = 1) stay feasible. All stages at once.
+        err = p.task_errors(lin.position, lin.rotation, S)  # (N+1, m)
+        tangent = p.task_tangents(S)  # (N+1, m)
+        J = lin.J_task  # (N+1, m, n)
+        Bc = B[:, None]
+        c_bar = err[1:] - Bc * err[:-1]
+        dc_dq = -J[1:] + B[:, None, None] * J[:-1]
+        dc_ds = tangent[1:] * ds_ds[:, None] - Bc * tangent[:-1]
+        dc_du = -dt * J[1:]
+        dc_da = tangent[1:] * ds_da[:, None]
+        dc_db = -err[:-1]
+        rhs = (
+            np.einsum("kij,kj->ki", dc_dq, Q[:N])
+            + dc_ds * S[:N, None]
+            + np.einsum("kij,kj->ki", dc_du, U)
+            + dc_da * A[:, None]
+            + dc_db * Bc
+        )
+        qp = layout.new_qp(q, s)
+        layout.fill_dynamics(qp, ds_ds, ds_da, gap_rhs)
+        layout.fill_path(qp, dc_dq, dc_ds, dc_du, dc_da, dc_db, rhs - c_bar)
+        # ---- SSM rows (11): n^T J_c u (- xi) <= v_max
+        if ssm is not None:
+            layout.fill_ssm(qp, ssm)
 
-            # ---- path preservation, position level: err(x_{k+1}) = beta_k err(x_k), with
-            # err(q, s) = x_des(s) - FK(q), q_{k+1} = q_k + dt u_k, s_{k+1} = f(s_k, alpha_k).
-            # beta in [0, 1] (cost W_beta beta^2: deadbeat preferred) contracts the error and
-            # lets a full stop (u = 0, alpha = 0, beta = 1) stay feasible.
-            r0 = layout.path_row(k)
-            J_now, J_next = lin.J_task[k], lin.J_task[k + 1]
-            err_now = p.task_error(lin.position[k], lin.rotation[k], S[k])
-            err_next = p.task_error(lin.position[k + 1], lin.rotation[k + 1], S[k + 1])
-            t_now, t_next = p.task_tangent(S[k]), p.task_tangent(S[k + 1])
-            c_bar = err_next - B[k] * err_now
-            dc_dq = -J_next + B[k] * J_now
-            dc_ds = t_next * ds_ds - B[k] * t_now
-            dc_du = -dt * J_next
-            dc_da = t_next * ds_da
-            dc_db = -err_now
-            rhs = dc_dq @ Q[k] + dc_ds * S[k] + dc_du @ U[k] + dc_da * A[k] + dc_db * B[k]
-            qp.A[r0 : r0 + m, xk : xk + n] = dc_dq
-            qp.A[r0 : r0 + m, xk + n] = dc_ds
-            qp.A[r0 : r0 + m, wk : wk + n] = dc_du
-            qp.A[r0 : r0 + m, wk + n] = dc_da
-            qp.A[r0 : r0 + m, wk + n + 2] = dc_db
-            qp.lba[r0 : r0 + m] = qp.uba[r0 : r0 + m] = rhs - c_bar
-
-            # ---- SSM rows (11): n^T J_c u (- xi) <= v_max
-            if geometry is not None:
-                rows = layout.ssm_rows[k]
-                pairs = _select_pairs(geometry, k, layout.M if k > 0 else S_h)
-                base = layout.ssm_row(k)
-                for row, (i, j) in enumerate(pairs):
-                    sig = geometry.sigma[k, i, j]
-                    Jc = (1.0 - sig) * lin.J_p0[k, i] + sig * lin.J_p1[k, i]
-                    qp.A[base + row, wk : wk + n] = geometry.normal[k, i, j] @ Jc
-                    if k > 0:
-                        qp.A[base + row, wk + n + 1] = -1.0
-                    qp.uba[base + row] = geometry.v_max[k, i, j]
-                assert len(pairs) == rows
-
-        qp.set_bounds(q, s)
-        solution, status = layout.solve(qp, np.concatenate([Q[:N], U], axis=1), A, Q, S)
+        W, status = layout.solve(qp, U, A, Q, S)
         if status != STATUS_OK:
-            return None, status, lin, geometry
-        return solution["w"], STATUS_OK, lin, geometry
+            return None, status, ssm
+        return W, STATUS_OK, ssm
 
-    def _check_stage0(self, q, s, u0, alpha0, lin, geometry, human):
+    def _check_stage0(self, q, s, u0, alpha0, ssm, human):
         """Never trust a QP step blindly: re-check the executed command's constraints."""
         p, st = self.problem, self.settings
         tol = st.check_tol
@@ -293,16 +313,17 @@ class NmpcController:
         q1 = q + p.dt * u0
         if np.any(q1 < p.robot.q_min - 1e-9) or np.any(q1 > p.robot.q_max + 1e-9):
             return "qp_position_bound", ()
-        pose = p.robot.task_pose(q1)  # pinocchio: the executed step's true path error
-        error = p.task_error(pose.translation, pose.rotation, p.next_s(s, alpha0))
+        # pinocchio (RobotModel.task_pose, with a data object kept for the controller): the
+        # executed step's true path error.
+        pin.framesForwardKinematics(p.robot.model, self._pin_data, q1)
+        pose = self._pin_data.oMf[p.robot.task_frame_id]
+        error = p.task_error(pose.translation, pose.rotation, p.next_s_fast(s, alpha0))
         if np.linalg.norm(error[:3]) > st.path_check_tol:
             return "qp_path_error", ()
-        if geometry is None:
+        if ssm is None:
             return STATUS_OK, tuple(PairLog("", np.inf, 0.0, np.inf, 0.0) for _ in range(self.R))
-        Jc = (1.0 - geometry.sigma[0, :, :, None, None]) * lin.J_p0[0][:, None] + geometry.sigma[
-            0, :, :, None, None
-        ] * lin.J_p1[0][:, None]
-        v_rh = np.einsum("rsa,rsan,n->rs", geometry.normal[0], Jc, u0)
+        geometry = ssm.geometry
+        v_rh = ssm.coefficients[0] @ u0  # (R, S): n^T J_c u0 of every pair at the true state
         margin = geometry.v_max[0] - v_rh
         if np.min(margin) < -tol:
             return "qp_ssm_violated", ()
@@ -329,66 +350,134 @@ def human_segment_names(human: HumanCapsules, names: tuple[str, ...] = ()) -> tu
     return tuple(f"segment{j}" for j in range(count))
 
 
-def _select_pairs(geometry, k: int, per_capsule: int) -> list[tuple[int, int]]:
-    """The ``per_capsule`` most constraining human capsules of every robot capsule at stage k."""
-    v_max = geometry.v_max[k]
-    d = geometry.d[k]
-    order = np.lexsort((d, v_max), axis=-1) if False else np.argsort(v_max + 1e-9 * d, axis=1)
-    return [(i, int(j)) for i in range(v_max.shape[0]) for j in order[i, :per_capsule]]
+@dataclass(frozen=True)
+class _SsmRows:
+    """Pair geometry of one step and what the SSM rows are made of."""
+
+    geometry: PairGeometry  # (N, R, S) pairs against the predicted human
+    coefficients: np.ndarray  # (N, R, S, n) n^T J_c of every pair [m/rad]
+    order: np.ndarray  # (N, R, S) human capsules of each robot capsule, most constraining first
 
 
 @dataclass
-class _QpMatrices:
-    A: np.ndarray
-    lba: np.ndarray
-    uba: np.ndarray
-    lbx: np.ndarray
-    ubx: np.ndarray
-    layout: _QpLayout
+class _Qp:
+    """The numeric data of one QP: nonzeros of A (CSC order of the layout) and bounds."""
 
-    def set_bounds(self, q: np.ndarray, s: float) -> None:
-        self.layout.fill_bounds(self, q, s)
+    a: np.ndarray  # (nnz,)
+    lba: np.ndarray  # (nrows,)
+    uba: np.ndarray  # (nrows,)
+    lbx: np.ndarray  # (nz,)
+    ubx: np.ndarray  # (nz,)
 
 
 class _QpLayout:
-    """Index bookkeeping and the HPIPM solver for one number of human capsules."""
+    """Index bookkeeping and the HPIPM solver for one number of human capsules.
+
+    Everything that does not change between steps is built here once: the sparsity of ``A``
+    (dense blocks on the OCP structure), the constant entries of ``A`` (the ``q`` dynamics
+    and the slack columns), the bounds, the cost, and index arrays that say where each
+    changing block of ``A`` sits in its nonzero vector, so that a step writes its values with
+    a few vectorised assignments.
+    """
 
     def __init__(self, ctrl: NmpcController, ssm_rows: list[int], M: int) -> None:
         self.ctrl = ctrl
         self.M = M
         self.ssm_rows = ssm_rows
-        N, nx, nw, m = ctrl.N, ctrl.nx, ctrl.nw, ctrl.m
+        N, nx, nw, m, n = ctrl.N, ctrl.nx, ctrl.nw, ctrl.m, ctrl.n
+        p, st = ctrl.problem, ctrl.settings
         self.nz = N * (nx + nw) + nx
         ng = [m + r for r in ssm_rows] + [0]
-        self.row_offsets = []
-        offset = 0
-        for k in range(N):
-            self.row_offsets.append(offset)
-            offset += nx + ng[k]
-        self.nrows = offset
+        self.row_offsets = np.concatenate([[0], np.cumsum([nx + ng[k] for k in range(N)])])
+        self.nrows = int(self.row_offsets[-1])
+        k = np.arange(N)
+        g0 = self.row_offsets[:N]  # first gap row of stage k
+        xk = k * (nx + nw)  # first column of x_k
+        wk = xk + nx  # first column of w_k
+        xk1 = xk + nx + nw  # first column of x_{k+1}
+        r0 = g0 + nx  # first path row
         # Sparsity: dense blocks on the OCP structure.
         pattern = np.zeros((self.nrows, self.nz), dtype=bool)
-        for k in range(N):
-            g0, xk, xk1 = self.gap_row(k), self.x_col(k), self.x_col(k + 1)
-            pattern[g0 : g0 + nx, xk : xk + nx + nw] = True
-            pattern[g0 : g0 + nx, xk1 : xk1 + nx] = np.eye(nx, dtype=bool)
-            r0 = self.path_row(k)
-            pattern[r0 : r0 + ng[k], xk : xk + nx + nw] = True
-        rows, cols = np.nonzero(pattern.T)  # column-major (CSC) order
-        self._cols, self._rows = rows, cols
-        self.A_sparsity = ca.Sparsity.triplet(self.nrows, self.nz, cols.tolist(), rows.tolist())
+        for i in range(N):
+            pattern[g0[i] : g0[i] + nx, xk[i] : xk[i] + nx + nw] = True
+            pattern[g0[i] : g0[i] + nx, xk1[i] : xk1[i] + nx] = np.eye(nx, dtype=bool)
+            pattern[r0[i] : r0[i] + ng[i], xk[i] : xk[i] + nx + nw] = True
+        cols, rows = np.nonzero(pattern.T)  # column-major (CSC) order
+        self.A_sparsity = ca.Sparsity.triplet(self.nrows, self.nz, rows.tolist(), cols.tolist())
         # CSC order from casadi itself, to fill nonzeros consistently.
         sp_rows = np.array(self.A_sparsity.row())
         colind = np.array(self.A_sparsity.colind())
         sp_cols = np.repeat(np.arange(self.nz), np.diff(colind))
-        self._fill_rows, self._fill_cols = sp_rows, sp_cols
+        position = np.full((self.nrows, self.nz), -1, dtype=np.intp)
+        position[sp_rows, sp_cols] = np.arange(len(sp_rows))
+        self.nnz = len(sp_rows)
+
+        # Constant entries of A.
+        a = np.zeros(self.nnz)
+        jn = np.arange(n)
+        gap_q = (g0[:, None] + jn)[:, :, None]  # (N, n, 1) rows of the q gap
+        a[position[gap_q, (xk[:, None] + jn)[:, None, :]]] = np.eye(n)
+        a[position[gap_q, (wk[:, None] + jn)[:, None, :]]] = p.dt * np.eye(n)
+        a[position[gap_q, (xk1[:, None] + jn)[:, None, :]]] = -np.eye(n)
+        a[position[g0 + n, xk1 + n]] = -1.0
+        self.ssm_base = r0 + m  # first SSM row of stage k
+        self.ssm_row_index = [self.ssm_base[i] + np.arange(ssm_rows[i]) for i in range(N)]
+        for i in range(1, N):  # shared slack xi_k of the predicted stages
+            a[position[self.ssm_row_index[i], wk[i] + n + 1]] = -1.0
+        self._a_template = a
+        # Where the changing blocks go.
+        self._i_ds_ds = position[g0 + n, xk + n]
+        self._i_ds_da = position[g0 + n, wk + n]
+        self._gap_s_rows = g0 + n
+        path_rows = r0[:, None] + np.arange(m)  # (N, m)
+        self._path_rows = path_rows
+        self._i_dq = position[path_rows[:, :, None], (xk[:, None] + jn)[:, None, :]]
+        self._i_ds = position[path_rows, (xk + n)[:, None]]
+        self._i_du = position[path_rows[:, :, None], (wk[:, None] + jn)[:, None, :]]
+        self._i_da = position[path_rows, (wk + n)[:, None]]
+        self._i_db = position[path_rows, (wk + n + 2)[:, None]]
+        self._i_ssm = [
+            position[self.ssm_row_index[i][:, None], (wk[i] + jn)[None, :]] for i in range(N)
+        ]
+        if N > 1 and M > 0:
+            self._i_ssm_later = np.stack(self._i_ssm[1:])  # (N-1, R M, n)
+            self._ssm_rows_later = np.stack(self.ssm_row_index[1:])  # (N-1, R M)
+        assert np.all(position[pattern] >= 0)
+
+        # Bounds (13) that do not change: everything but the current state x_0.
+        robot = p.robot
+        q_lo = np.where(np.isfinite(robot.q_min), robot.q_min, -_INF)
+        q_hi = np.where(np.isfinite(robot.q_max), robot.q_max, _INF)
+        s_beyond = p.s_max + (N + 1) * p.dt * float(
+            np.max(p.timing.sdot_hat(np.linspace(0.0, p.s_max, 200)))
+        )
+        lbx, ubx = np.zeros(self.nz), np.zeros(self.nz)
+        for i in range(1, N + 1):
+            x = i * (nx + nw)
+            lbx[x : x + n], ubx[x : x + n] = q_lo, q_hi
+            # The executed step must not overshoot the path end (k = 1); later predicted
+            # stages may run past it, along the end tangent, so that the cost (14) does not
+            # make the robot slow down geometrically on the last N steps.
+            lbx[x + n], ubx[x + n] = 0.0, (p.s_max if i == 1 else s_beyond)
+        for i in range(N):
+            w = wk[i]
+            lbx[w : w + n], ubx[w : w + n] = -robot.qdot_max, robot.qdot_max
+            lbx[w + n], ubx[w + n] = 0.0, 1.0
+            lbx[w + n + 1], ubx[w + n + 1] = 0.0, (0.0 if i == 0 else _INF)
+            lbx[w + n + 2], ubx[w + n + 2] = 0.0, 1.0
+        self._lbx, self._ubx = lbx, ubx
+        self._lba = np.zeros(self.nrows)
+        for i in range(N):
+            self._lba[self.ssm_row_index[i]] = -_INF
+        # Columns of the primal guess.
+        self._x_cols = np.arange(N + 1) * (nx + nw)
+        self._w_cols = wk
+
         # Cost (14): diagonal Hessian and gradient, constant.
-        st = ctrl.settings
         h = np.zeros(self.nz)
         g = np.zeros(self.nz)
-        n = ctrl.n
-        for k in range(N):
-            w = self.w_col(k)
+        for i in range(N):
+            w = wk[i]
             h[w : w + n] = 2.0 * st.W_u
             h[w + n] = 2.0 * st.W_alpha
             g[w + n] = -2.0 * st.W_alpha
@@ -396,120 +485,134 @@ class _QpLayout:
             g[w + n + 1] = st.slack_linear
             h[w + n + 2] = 2.0 * st.W_beta
         h[h == 0.0] = 1e-9  # states: tiny regularisation keeps the Riccati recursion definite
+        self.h, self.g = h, g
         self.H = ca.DM(ca.Sparsity.diag(self.nz), h)
-        self.g = g
+        # HPIPM gets the QP without the variables that are fixed by their bounds (x_0 = the
+        # current state, and the stage-0 slack xi_0 = 0): their columns times their values
+        # move to the row bounds. The same QP, smaller: no zero-width boxes for the IPM.
+        fixed = np.concatenate([np.arange(nx), [wk[0] + n + 1]])
+        keep = np.ones(self.nz, dtype=bool)
+        keep[fixed] = False
+        kept_nz = keep[sp_cols]
+        self._fixed_cols, self._keep_cols = fixed, np.flatnonzero(keep)
+        self._kept_nz = np.flatnonzero(kept_nz)
+        self._fixed_nz = np.flatnonzero(~kept_nz)
+        self._fixed_nz_rows, self._fixed_nz_cols = sp_rows[~kept_nz], sp_cols[~kept_nz]
+        new_col = np.cumsum(keep) - 1
+        reduced = ca.Sparsity.triplet(
+            self.nrows,
+            int(keep.sum()),
+            sp_rows[kept_nz].tolist(),
+            new_col[sp_cols[kept_nz]].tolist(),
+        )
+        assert np.array_equal(np.array(reduced.row()), sp_rows[kept_nz])  # same CSC order
         self.solver = ca.conic(
             "nmpc_qp",
             "hpipm",
-            {"h": self.H.sparsity(), "a": self.A_sparsity},
+            {"h": ca.Sparsity.diag(int(keep.sum())), "a": reduced},
             {
                 "N": N,
-                "nx": [nx] * (N + 1),
-                "nu": [nw] * N + [0],
+                "nx": [0] + [nx] * N,
+                "nu": [nw - 1] + [nw] * (N - 1) + [0],
                 "ng": ng,
                 "inf": _INF,
                 "error_on_fail": False,
                 "print_problem": False,
-                "hpipm": {
-                    "mode": "robust",
-                    "iter_max": 200,
-                    "res_g_max": 1e-6,
-                    "res_b_max": 1e-8,
-                    "res_d_max": 1e-8,
-                    "res_m_max": 1e-8,
-                },
+                "hpipm": _HPIPM_OPTIONS,
             },
         )
-        self.ipopt = None
-        p = ctrl.problem
-        self.s_beyond = p.s_max + (N + 1) * p.dt * float(
-            np.max(p.timing.sdot_hat(np.linspace(0.0, p.s_max, 200)))
+        self._call = _BufferedCall(self.solver)
+        self._call.inputs["h"][:] = h[keep]
+        self._call.inputs["g"][:] = g[keep]
+        self.ipopt: ca.Function | None = None
+
+    def new_qp(self, q: np.ndarray, s: float) -> _Qp:
+        """Constant parts of a QP, with the current state ``x_0 = (q, s)`` fixed."""
+        n = self.ctrl.n
+        qp = _Qp(
+            self._a_template.copy(),
+            self._lba.copy(),
+            np.zeros(self.nrows),
+            self._lbx.copy(),
+            self._ubx.copy(),
         )
+        qp.lbx[:n] = qp.ubx[:n] = q
+        qp.lbx[n] = qp.ubx[n] = s
+        return qp
 
-    # indices
-    def x_col(self, k: int) -> int:
-        return k * (self.ctrl.nx + self.ctrl.nw)
+    def fill_dynamics(self, qp: _Qp, ds_ds, ds_da, rhs) -> None:
+        """Linearised path-coordinate dynamics of every stage."""
+        qp.a[self._i_ds_ds] = ds_ds
+        qp.a[self._i_ds_da] = ds_da
+        qp.lba[self._gap_s_rows] = qp.uba[self._gap_s_rows] = rhs
 
-    def w_col(self, k: int) -> int:
-        return k * (self.ctrl.nx + self.ctrl.nw) + self.ctrl.nx
+    def fill_path(self, qp: _Qp, dc_dq, dc_ds, dc_du, dc_da, dc_db, bound) -> None:
+        """Path-preservation equalities (N, m) of every stage."""
+        qp.a[self._i_dq] = dc_dq
+        qp.a[self._i_ds] = dc_ds
+        qp.a[self._i_du] = dc_du
+        qp.a[self._i_da] = dc_da
+        qp.a[self._i_db] = dc_db
+        qp.lba[self._path_rows] = qp.uba[self._path_rows] = bound
 
-    def gap_row(self, k: int) -> int:
-        return self.row_offsets[k]
+    def fill_ssm(self, qp: _Qp, ssm: _SsmRows) -> None:
+        """SSM rows: stage 0 all pairs (hard), later stages the ``M`` most constraining."""
+        n, R = self.ctrl.n, self.ctrl.R
+        coefficients, v_max, order = ssm.coefficients, ssm.geometry.v_max, ssm.order
+        S_h = order.shape[-1]
+        first = np.take_along_axis(coefficients[0], order[0][..., None], axis=1)
+        qp.a[self._i_ssm[0]] = first.reshape(R * S_h, n)
+        qp.uba[self.ssm_row_index[0]] = np.take_along_axis(v_max[0], order[0], axis=1).ravel()
+        if self.ctrl.N > 1 and self.M > 0:
+            chosen = order[1:, :, : self.M]
+            later = np.take_along_axis(coefficients[1:], chosen[..., None], axis=2)
+            qp.a[self._i_ssm_later] = later.reshape(self.ctrl.N - 1, R * self.M, n)
+            qp.uba[self._ssm_rows_later] = np.take_along_axis(v_max[1:], chosen, axis=2).reshape(
+                self.ctrl.N - 1, R * self.M
+            )
 
-    def path_row(self, k: int) -> int:
-        return self.row_offsets[k] + self.ctrl.nx
-
-    def ssm_row(self, k: int) -> int:
-        return self.path_row(k) + self.ctrl.m
-
-    def new_matrices(self) -> _QpMatrices:
-        A = np.zeros((self.nrows, self.nz))
-        lba = np.zeros(self.nrows)
-        uba = np.zeros(self.nrows)
-        for k in range(self.ctrl.N):
-            r = self.ssm_row(k)
-            lba[r : r + self.ssm_rows[k]] = -_INF
-        return _QpMatrices(A, lba, uba, np.zeros(self.nz), np.zeros(self.nz), self)
-
-    def fill_bounds(self, qp: _QpMatrices, q: np.ndarray, s: float) -> None:
+    def solve(self, qp: _Qp, U: np.ndarray, A_guess, Q, S):
+        """Solve; ``(W (N, nw), status)`` with ``W`` None on failure."""
         ctrl = self.ctrl
-        robot, n = ctrl.problem.robot, ctrl.n
-        q_lo = np.where(np.isfinite(robot.q_min), robot.q_min, -_INF)
-        q_hi = np.where(np.isfinite(robot.q_max), robot.q_max, _INF)
-        for k in range(ctrl.N + 1):
-            x = self.x_col(k)
-            if k == 0:
-                qp.lbx[x : x + n] = qp.ubx[x : x + n] = q
-                qp.lbx[x + n] = qp.ubx[x + n] = s
-            else:
-                qp.lbx[x : x + n], qp.ubx[x : x + n] = q_lo, q_hi
-                # The executed step must not overshoot the path end (k = 1); later predicted
-                # stages may run past it, along the end tangent, so that the cost (14) does not
-                # make the robot slow down geometrically on the last N steps.
-                s_hi = ctrl.problem.s_max if k == 1 else self.s_beyond
-                qp.lbx[x + n], qp.ubx[x + n] = 0.0, s_hi
-            if k < ctrl.N:
-                w = self.w_col(k)
-                qp.lbx[w : w + n], qp.ubx[w : w + n] = -robot.qdot_max, robot.qdot_max
-                qp.lbx[w + n], qp.ubx[w + n] = 0.0, 1.0
-                qp.lbx[w + n + 1] = 0.0
-                qp.ubx[w + n + 1] = 0.0 if k == 0 else _INF
-                qp.lbx[w + n + 2], qp.ubx[w + n + 2] = 0.0, 1.0
-
-    def solve(self, qp: _QpMatrices, QU: np.ndarray, A_guess, Q, S):
-        ctrl = self.ctrl
-        N, n = ctrl.N, ctrl.n
+        n = ctrl.n
         z0 = np.zeros(self.nz)
-        for k in range(N + 1):
-            x = self.x_col(k)
-            z0[x : x + n], z0[x + n] = Q[k], S[k]
-            if k < N:
-                w = self.w_col(k)
-                z0[w : w + n], z0[w + n] = QU[k, n:], A_guess[k]
+        z0[self._x_cols[:, None] + np.arange(n)] = Q
+        z0[self._x_cols + n] = S
+        z0[self._w_cols[:, None] + np.arange(n)] = U
+        z0[self._w_cols + n] = A_guess
         if ctrl.settings.solver == "ipopt":
             return self._solve_ipopt(qp, z0)
-        values = qp.A[self._fill_rows, self._fill_cols]
-        result = self.solver(
-            h=self.H,
-            g=self.g,
-            a=ca.DM(self.A_sparsity, values),
-            lba=qp.lba,
-            uba=qp.uba,
-            lbx=qp.lbx,
-            ubx=qp.ubx,
-            x0=z0,
+        call = self._call
+        z_fixed = np.zeros(self.nz)
+        z_fixed[self._fixed_cols] = qp.lbx[self._fixed_cols]
+        shift = np.bincount(
+            self._fixed_nz_rows,
+            weights=qp.a[self._fixed_nz] * z_fixed[self._fixed_nz_cols],
+            minlength=self.nrows,
         )
-        stats = self.solver.stats()
+        keep = self._keep_cols
+        for name, value in (
+            ("a", qp.a[self._kept_nz]),
+            ("lba", qp.lba - shift),
+            ("uba", qp.uba - shift),
+            ("lbx", qp.lbx[keep]),
+            ("ubx", qp.ubx[keep]),
+            ("x0", z0[keep]),
+        ):
+            call.inputs[name][:] = value
+        call()
+        stats = call.stats()
         if not stats.get("success", False):
             return None, f"qp_failed: {stats.get('return_status', 'unknown')}"
-        return self._unpack(np.asarray(result["x"]).ravel()), STATUS_OK
+        z = z_fixed
+        z[keep] = call.outputs["x"]
+        return self._unpack(z), STATUS_OK
 
-    def _unpack(self, z: np.ndarray) -> dict:
-        ctrl = self.ctrl
-        W = np.stack([z[self.w_col(k) : self.w_col(k) + ctrl.nw] for k in range(ctrl.N)])
-        return {"w": W}
+    def _unpack(self, z: np.ndarray) -> np.ndarray:
+        nw = self.ctrl.nw
+        return z[self._w_cols[:, None] + np.arange(nw)]
 
-    def _solve_ipopt(self, qp: _QpMatrices, z0: np.ndarray):
+    def _solve_ipopt(self, qp: _Qp, z0: np.ndarray):
         """The SQP subproblem solved by IPOPT (interior point, tol 1e-10): reference solver."""
         if self.ipopt is None:
             z = ca.MX.sym("z", self.nz)
@@ -532,10 +635,9 @@ class _QpLayout:
                     "error_on_fail": False,
                 },
             )
-        values = qp.A[self._fill_rows, self._fill_cols]
         result = self.ipopt(
             x0=z0,
-            p=ca.DM(self.A_sparsity, values),
+            p=ca.DM(self.A_sparsity, qp.a),
             lbg=qp.lba,
             ubg=qp.uba,
             lbx=qp.lbx,
@@ -545,3 +647,40 @@ class _QpLayout:
         if not stats.get("success", False):
             return None, f"ipopt_failed: {stats.get('return_status', 'unknown')}"
         return self._unpack(np.asarray(result["x"]).ravel()), STATUS_OK
+
+
+class _BufferedCall:
+    """A CasADi function evaluated on numpy arrays (``Function.buffer``): no DM per call.
+
+    Converting numpy arrays to DM costs ~50 ns per value (a quarter of a millisecond for the
+    nonzeros of ``A``); a buffer reads and writes the arrays in place. ``inputs[name]`` and
+    ``outputs[name]`` hold the nonzeros of each argument (sparse ones in their CSC order).
+    The buffer is made anew for every call: a conic's buffer evaluates correctly only once.
+    """
+
+    def __init__(self, function: ca.Function) -> None:
+        self.function = function
+        # At least one element each: an empty array has no buffer to bind.
+        self.inputs = {
+            function.name_in(i): np.zeros(max(function.nnz_in(i), 1))
+            for i in range(function.n_in())
+        }
+        self.outputs = {
+            function.name_out(i): np.zeros(max(function.nnz_out(i), 1))
+            for i in range(function.n_out())
+        }
+        self._stats: dict = {}
+
+    def __call__(self) -> None:
+        buffer, trigger = self.function.buffer()
+        for i, array in enumerate(self.inputs.values()):
+            buffer.set_arg(i, memoryview(array))  # type: ignore[call-arg, arg-type]
+        for i, array in enumerate(self.outputs.values()):
+            array.fill(0.0)  # a regular call starts from zeros too
+            buffer.set_res(i, memoryview(array))  # type: ignore[call-arg, arg-type]
+        trigger()
+        self._stats = buffer.stats()
+
+    def stats(self) -> dict:
+        """Statistics of the last call."""
+        return self._stats

@@ -1,16 +1,18 @@
 """Robot–human pair geometry for the controllers: distances, normals, eq. (6) bounds.
 
-Shared by the NMPC and the baseline. Uses :mod:`ssmcheck.geometry` for capsule distances;
-the verifier has its own implementation on purpose.
+Shared by the NMPC and the baseline. Capsule distances by the algorithm of
+:mod:`ssmcheck.geometry` (through its lean copy :mod:`ssmcheck.control.capsule_pairs`, equal
+bit for bit); the verifier has its own implementation on purpose.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 
-from ssmcheck.geometry.capsule_distance import pairwise_capsule_distance
+from ssmcheck.control.capsule_pairs import pairwise_distances
 from ssmcheck.iso15066.ssm import SsmParameters, human_approach_speed, max_approach_speed
 
 
@@ -36,24 +38,32 @@ def pair_geometry(
     human_v1: np.ndarray,
     params: SsmParameters,
     human_margin: float = 0.0,
+    distances: Callable[..., tuple] = pairwise_distances,
 ) -> PairGeometry:
     """Pair geometry for robot capsules ``(..., R, 3)`` and human capsules ``(..., S, 3)``.
 
     ``human_margin`` [m] is added to every human radius (controller-side robustness to
     prediction error); the human point velocity at the closest point is interpolated between
-    the segment's endpoint velocities (rigid-segment assumption).
+    the segment's endpoint velocities (rigid-segment assumption). ``distances`` computes
+    ``(distance, normal, sa, sb)`` (:func:`~ssmcheck.control.capsule_pairs.pairwise_distances`
+    or its compiled twin).
     """
-    result = pairwise_capsule_distance(
-        robot_p0, robot_p1, robot_radius, human_p0, human_p1, human_radius + human_margin
+    distance, normal, sa, sb = distances(
+        np.asarray(robot_p0, dtype=float),
+        np.asarray(robot_p1, dtype=float),
+        np.asarray(robot_radius, dtype=float),
+        np.asarray(human_p0, dtype=float),
+        np.asarray(human_p1, dtype=float),
+        np.asarray(human_radius, dtype=float) + human_margin,
     )
-    sb = result.sb[..., None]
+    sb = sb[..., None]
     v_point = (1.0 - sb) * human_v0[..., None, :, :] + sb * human_v1[..., None, :, :]
-    v_h = human_approach_speed(result.normal, v_point, params)
-    v_max = max_approach_speed(result.distance, v_h, params)
+    v_h = human_approach_speed(normal, v_point, params)
+    v_max = max_approach_speed(distance, v_h, params)
     return PairGeometry(
-        d=np.asarray(result.distance),
-        normal=np.asarray(result.normal),
-        sigma=np.asarray(result.sa),
+        d=np.asarray(distance),
+        normal=np.asarray(normal),
+        sigma=np.asarray(sa),
         v_h=np.asarray(v_h),
         v_max=np.asarray(v_max),
     )

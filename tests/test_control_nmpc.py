@@ -555,3 +555,28 @@ def test_compiled_linearisation_equals_vm_and_is_cached(case, monkeypatch, tmp_p
     slow = NmpcController(problem, MpcSettings(horizon=4))
     a_cmd, b_cmd = fast.command(t, q, s, human), slow.command(t, q, s, human)
     np.testing.assert_array_equal(a_cmd.u, b_cmd.u)
+
+
+def test_pair_geometry_takes_v_h_max_for_held_segments():
+    """A held human segment (growth = v_h_max = 2 m/s, zero velocity) is judged with
+    v_h = 2 m/s, as the verifier does: v_max equals eq. (6) at that speed, while a tracked
+    segment at rest (floor 0) keeps v_h = 0."""
+    from ssmcheck.control.ssm_geometry import pair_geometry
+    from ssmcheck.iso15066.ssm import SsmParameters, max_approach_speed
+
+    params = SsmParameters()
+    robot_p0 = np.array([[0.0, 0.0, 0.0]])
+    robot_p1 = np.array([[0.0, 0.0, 0.1]])
+    # Two human spheres 0.5 m and 0.6 m away along +x, radius 0; robot radius 0.
+    human = np.array([[0.5, 0.0, 0.0], [0.6, 0.0, 0.0]])
+    zeros = np.zeros((2, 3))
+    geometry = pair_geometry(
+        robot_p0, robot_p1, np.zeros(1), human, human, np.zeros(2), zeros, zeros, params,
+        v_h_floor=np.array([2.0, 0.0]),
+    )  # fmt: skip
+    np.testing.assert_allclose(geometry.v_h[0], [2.0, 0.0])
+    np.testing.assert_allclose(
+        geometry.v_max[0],
+        [max_approach_speed(0.5, 2.0, params), max_approach_speed(0.6, 0.0, params)],
+        rtol=1e-12,
+    )

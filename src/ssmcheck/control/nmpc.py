@@ -244,6 +244,7 @@ class NmpcController:
             self.problem.ssm,
             self.settings.human_margin,
             self._distances,
+            v_h_floor=pred.growth,
         )
         # J_c = (1 - sigma) J_p0 + sigma J_p1 per pair; row coefficients n^T J_c (N, R, S, n).
         sig = geometry.sigma[..., None, None]
@@ -631,6 +632,9 @@ class _QpLayout:
                     "ipopt.print_level": 0,
                     "print_time": False,
                     "ipopt.tol": 1e-10,
+                    # Honour bounds exactly (default relaxes them by 1e-8 relative): a step on
+                    # a joint limit must pass the stage-0 check like HPIPM's does.
+                    "ipopt.bound_relax_factor": 0.0,
                     "ipopt.sb": "yes",
                     "error_on_fail": False,
                 },

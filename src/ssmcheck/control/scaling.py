@@ -73,6 +73,7 @@ class ScalingController:
                 human.v0[0],
                 human.v1[0],
                 p.ssm,
+                v_h_floor=human.growth[0],
             )
             sig = geometry.sigma[..., None, None]
             Jc = (1.0 - sig) * lin.J_p0[0][:, None] + sig * lin.J_p1[0][:, None]

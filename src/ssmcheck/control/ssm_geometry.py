@@ -39,6 +39,7 @@ def pair_geometry(
     params: SsmParameters,
     human_margin: float = 0.0,
     distances: Callable[..., tuple] = pairwise_distances,
+    v_h_floor: np.ndarray | None = None,
 ) -> PairGeometry:
     """Pair geometry for robot capsules ``(..., R, 3)`` and human capsules ``(..., S, 3)``.
 
@@ -46,7 +47,9 @@ def pair_geometry(
     prediction error); the human point velocity at the closest point is interpolated between
     the segment's endpoint velocities (rigid-segment assumption). ``distances`` computes
     ``(distance, normal, sa, sb)`` (:func:`~ssmcheck.control.capsule_pairs.pairwise_distances`
-    or its compiled twin).
+    or its compiled twin). ``v_h_floor`` ``(..., S)`` [m/s] is a lower bound on the human
+    approach speed per human capsule: :attr:`HumanCapsules.growth`, i.e. ``v_h_max`` for a
+    segment held over a tracking gap, whose real speed is unknown (as in the verifier).
     """
     distance, normal, sa, sb = distances(
         np.asarray(robot_p0, dtype=float),
@@ -59,6 +62,8 @@ def pair_geometry(
     sb = sb[..., None]
     v_point = (1.0 - sb) * human_v0[..., None, :, :] + sb * human_v1[..., None, :, :]
     v_h = human_approach_speed(normal, v_point, params)
+    if v_h_floor is not None:
+        v_h = np.maximum(v_h, np.asarray(v_h_floor, dtype=float)[..., None, :])
     v_max = max_approach_speed(distance, v_h, params)
     return PairGeometry(
         d=np.asarray(distance),

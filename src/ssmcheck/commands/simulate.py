@@ -23,6 +23,9 @@ def simulate_command(
     ] = "mpc",
     horizon: Annotated[int | None, typer.Option("--horizon", help="NMPC horizon N.")] = None,
     solver: Annotated[str | None, typer.Option("--solver", help="rti | ipopt")] = None,
+    compiled: Annotated[
+        bool, typer.Option("--compiled", help="Compile the NMPC kinematics with gcc (cached).")
+    ] = False,
     planned_csv: Annotated[
         Path | None, typer.Option("--planned-csv", help="Also write t, q, u as CSV.")
     ] = None,
@@ -66,6 +69,8 @@ def simulate_command(
         changes["horizon"] = horizon
     if solver is not None:
         changes["solver"] = solver
+    if compiled:
+        changes["compiled"] = True
     if changes:
         settings = dataclasses.replace(settings, **changes)
     request = SimulationRequest(

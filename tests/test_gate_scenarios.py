@@ -6,6 +6,7 @@ Slow: each case simulates the bundled reel insertion once with the NMPC.
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -92,12 +93,32 @@ def test_gate_fails_on_a_real_ssm_violation(tmp_path):
 
 
 def test_gate_fails_on_a_cycle_time_regression(tmp_path):
-    """The hand-on-the-tool scenario is compliant (PASS) but takes 9.38 s; against a committed
-    baseline of 8.8 s (+6.6 % > 5 %) the gate exits 1, and against its own time it exits 0."""
-    project = _project(tmp_path, "ee_hinder.csv")
+    """A trajectory change: the reel insertion made 3 cm longer (to x = 0.73 m, towards where
+    the hand blocks the tool). The run stays compliant (PASS) but takes 9.98 s instead of the
+    committed baseline's 9.38 s (+6.4 % > 5 %, measured): the gate exits 1. The unchanged trajectory
+    against the same committed baseline exits 0."""
+    committed = json.loads((ROOT / "reports" / "baseline.json").read_text(encoding="utf-8"))
     name = "reel_insertion_panda+ee_hinder@mpc"
-    slow = _gate(project, _baseline(tmp_path, name, 8.8), tmp_path / "out")
+    baseline = _baseline(tmp_path, name, committed["scenarios"][name]["execution_time"])
+    original = (ROOT / "trajectories" / "reel_insertion_panda.yaml").read_text(encoding="utf-8")
+    longer = original.replace("[0.70, 0.00, 0.40]", "[0.73, 0.00, 0.40]")
+    assert longer != original
+    changed = tmp_path / "changed"
+    (changed / "trajectories").mkdir(parents=True)
+    (changed / "trajectories" / "reel_insertion_panda.yaml").write_text(longer, encoding="utf-8")
+    project = changed / "ssmcheck.yaml"
+    project.write_text(
+        "version: 1\nrobot: panda\nscenarios:\n"
+        "  - trajectories: [trajectories/reel_insertion_panda.yaml]\n"
+        f"    humans: [{ROOT / 'human_traces' / 'ee_hinder.csv'}]\n"
+        "    controller: mpc\n",
+        encoding="utf-8",
+    )
+    slow = _gate(project, baseline, tmp_path / "out")
     assert slow.returncode == 1, slow.stdout + slow.stderr
-    assert "+6.6 %" in slow.stdout + slow.stderr
-    same = _gate(project, _baseline(tmp_path, name, 9.38), tmp_path / "out2")
+    found = re.search(r"is \+([0-9.]+) % against the baseline 9\.380 s", slow.stdout)
+    assert found and float(found.group(1)) > 5.0, slow.stdout
+    report = json.loads((tmp_path / "out" / "report.json").read_text(encoding="utf-8"))
+    assert report["scenarios"][0]["verdict"] == "PASS"
+    same = _gate(_project(tmp_path, "ee_hinder.csv"), baseline, tmp_path / "out2")
     assert same.returncode == 0, same.stdout + same.stderr

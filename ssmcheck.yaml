@@ -20,6 +20,7 @@ scenarios:
       - human_traces/nobody.csv
       - human_traces/elbow_hinder.csv
       - human_traces/ee_hinder.csv
+      - human_traces/handover_0.csv   # real Vicon recording (MIT), see human_traces/README.md
     controller: mpc
 gate:
   max_regression: 0.05           # [-] fail when an execution time grows by more than 5 %

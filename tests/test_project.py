@@ -173,13 +173,15 @@ def test_missing_file(tmp_path):
 
 
 def test_bundled_default_project():
-    """The bundled default: Panda reel insertion x the three bundled human traces, NMPC."""
+    """The bundled default: Panda reel insertion x the three scripted human traces and the
+    real handover recording, NMPC."""
     project = load_project(bundled_project_path())
     assert bundled_project_path() == (REPO / "ssmcheck.yaml").resolve()
     assert [s.name for s in project.scenarios] == [
         "reel_insertion_panda+nobody@mpc",
         "reel_insertion_panda+elbow_hinder@mpc",
         "reel_insertion_panda+ee_hinder@mpc",
+        "reel_insertion_panda+handover_0@mpc",
     ]
     assert project.robot == "panda"
 

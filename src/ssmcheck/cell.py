@@ -11,11 +11,11 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 from scipy.spatial.transform import Rotation
 
 from ssmcheck.errors import ProjectError
+from ssmcheck.yaml_file import read_yaml
 
 
 class _Strict(BaseModel):
@@ -120,20 +120,6 @@ def parse_cell(data: object, source: Path | str) -> CellSettings:
     if message:
         warnings.warn(f"{source}: {message}", stacklevel=2)
     return cell
-
-
-def read_yaml(path: Path) -> object:
-    """Load YAML, turning I/O and syntax problems into one-line ProjectErrors."""
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-    except OSError as error:
-        raise ProjectError(f"cannot read file ({error.strerror})", file=path) from error
-    try:
-        return yaml.safe_load(text)
-    except yaml.YAMLError as error:
-        mark = getattr(error, "problem_mark", None)
-        where = f"line {mark.line + 1}" if mark is not None else None
-        raise ProjectError("invalid YAML", file=path, field=where, fix="fix the syntax") from error
 
 
 def describe_validation_error(error: ValidationError) -> tuple[str, str | None]:

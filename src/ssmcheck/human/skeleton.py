@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ssmcheck.errors import HumanTraceError
+from ssmcheck.yaml_file import read_yaml
 
 SEGMENT_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -217,16 +218,5 @@ def load_skeleton(path: str | Path) -> Skeleton:
     Raises:
         HumanTraceError: unreadable file, invalid YAML or invalid content.
     """
-    import yaml
-
-    try:
-        data = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except OSError as error:
-        raise HumanTraceError(
-            f"cannot read skeleton file ({error.strerror})", file=path, fix="check the path"
-        ) from error
-    except yaml.YAMLError as error:
-        raise HumanTraceError(
-            f"invalid YAML ({str(error).splitlines()[0]})", file=path, fix="fix the YAML syntax"
-        ) from error
+    data = read_yaml(path, error=HumanTraceError, what="skeleton file")
     return skeleton_from_mapping(data, file=path)

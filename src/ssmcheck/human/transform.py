@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ssmcheck.errors import HumanTraceError
+from ssmcheck.yaml_file import read_yaml
 
 _UNIT_TOL = 1e-6  # [-] tolerance on |q| = 1 and on R^T R = I
 
@@ -241,17 +242,5 @@ def load_transform(path: str | Path) -> RigidTransform:
     Raises:
         HumanTraceError: unreadable file, invalid YAML or invalid content.
     """
-    import yaml
-
-    try:
-        text = Path(path).read_text(encoding="utf-8")
-        data = yaml.safe_load(text)
-    except OSError as error:
-        raise HumanTraceError(
-            f"cannot read transform file ({error.strerror})", file=path, fix="check the path"
-        ) from error
-    except yaml.YAMLError as error:
-        raise HumanTraceError(
-            f"invalid YAML ({str(error).splitlines()[0]})", file=path, fix="fix the YAML syntax"
-        ) from error
+    data = read_yaml(path, error=HumanTraceError, what="transform file")
     return transform_from_mapping(data, file=path)

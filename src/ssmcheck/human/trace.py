@@ -222,20 +222,18 @@ class HumanTrace:
 
     def _offline_velocities(self, window: float) -> np.ndarray:
         """(K, S, 6) centred-window velocities of both endpoints at every frame [m/s]."""
-        cache = self._velocity_cache  # type: ignore[attr-defined]
-        key = ("centred", window)
-        if key not in cache:
-            vel = frame_velocities(self.t, self._values, self.tracked, window)  # type: ignore[attr-defined]
-            vel.setflags(write=False)
-            cache[key] = vel
-        return cache[key]
+        return self._cached_velocities("centred", frame_velocities, window)
 
     def _causal_velocities(self, window: float) -> np.ndarray:
         """(K, S, 6) backward-window velocities of both endpoints at every frame [m/s]."""
+        return self._cached_velocities("backward", backward_velocities, window)
+
+    def _cached_velocities(self, kind: str, estimator, window: float) -> np.ndarray:
+        """Velocities by ``estimator``, computed once per (kind, window) and kept read-only."""
         cache = self._velocity_cache  # type: ignore[attr-defined]
-        key = ("backward", window)
+        key = (kind, window)
         if key not in cache:
-            vel = backward_velocities(self.t, self._values, self.tracked, window)  # type: ignore[attr-defined]
+            vel = estimator(self.t, self._values, self.tracked, window)  # type: ignore[attr-defined]
             vel.setflags(write=False)
             cache[key] = vel
         return cache[key]

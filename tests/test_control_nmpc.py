@@ -412,10 +412,10 @@ def test_rti_step_equals_ipopt_on_the_same_qp(case):
 
 # --------------------------------------------------------------------- failure handling
 def test_failing_qp_gives_safe_stop(case, monkeypatch):
-    """When HPIPM reports a failure (also on the cold retry), the command is the safe stop
-    u = 0, alpha = 0 with the solver's status, and the next step starts cold."""
+    """When HPIPM (qp_solver="hpipm") reports a failure (also on the cold retry), the command
+    is the safe stop u = 0, alpha = 0 with the solver's status, and the next step starts cold."""
     problem = case["problem"]
-    ctrl = NmpcController(problem, MpcSettings(horizon=4))
+    ctrl = NmpcController(problem, MpcSettings(horizon=4, qp_solver="hpipm"))
     t, q, s = case["states"][150]
     assert ctrl.command(t, q, s, _measure(case, t)).status == "ok"
     calls = []
@@ -552,7 +552,7 @@ def test_compiled_linearisation_equals_vm_and_is_cached(case, monkeypatch, tmp_p
     t, q, s = case["states"][180]
     human = _measure(case, t)
     fast = NmpcController(problem, MpcSettings(horizon=4, compiled=True))
-    slow = NmpcController(problem, MpcSettings(horizon=4))
+    slow = NmpcController(problem, MpcSettings(horizon=4, compiled=False))
     a_cmd, b_cmd = fast.command(t, q, s, human), slow.command(t, q, s, human)
     np.testing.assert_array_equal(a_cmd.u, b_cmd.u)
 

@@ -100,9 +100,11 @@ class Lineariser:
         self.compiled = False
         mapped = self.vm_function
         if compiled:
-            built = compile_function(self.vm_function)
+            # One stage is compiled and mapped over the stages by CasADi: one library per robot
+            # and task, whatever the horizon (a compile takes ~2 s).
+            built = compile_function(single)
             if built is not None:
-                mapped = built
+                mapped = built.map(stages)
                 self.compiled = True
         # Evaluation through a FunctionBuffer bound to numpy arrays: no DM conversion. A
         # (rows, cols) CasADi matrix is column-major, i.e. a C-ordered (cols, rows) array.

@@ -19,7 +19,9 @@ Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input
 - Bounds (13) on ``q``, ``u``, ``s``, ``alpha``; cost (14) ``W_a (1-alpha)^2 + W_u |u|^2``.
 
 One SQP step per control period (RTI, Gauss–Newton; the cost is already quadratic), warm
-started by shifting, solved with HPIPM (robust mode, started from the shifted primal guess)
+started by shifting. The QP is solved by one of two back ends (``qp_solver``): by default
+condensed (states eliminated) and solved by a DAQP model kept warm between steps
+(:mod:`.qp_condensed`); or HPIPM (robust mode, started from the shifted primal guess)
 through ``casadi.conic`` with the OCP structure given explicitly. The QP's status and the
 executed step (speeds, joint limits, true path error from pinocchio, every SSM pair) are
 checked on every step; a failure retries once from a cold guess, then returns the safe stop
@@ -28,7 +30,7 @@ NLP solved to convergence by Gauss–Newton SQP (re-linearising until the step i
 ``sqp_step_tol``), each subproblem solved by IPOPT.
 
 How a step is computed (the control period is a few milliseconds): all stages are linearised
-by one CasADi call (:mod:`.linearisation`, optionally compiled C); the path coordinate is
+by one CasADi call (:mod:`.linearisation`, compiled C by default); the path coordinate is
 rolled out on Python floats (:class:`.scalar_timing.ScalarTiming`); the pair geometry of all
 stages comes from one vectorised call (or a C kernel with ``compiled=True``); the QP is
 written straight into the nonzero vector of ``A`` through index arrays built once per layout
@@ -51,6 +53,7 @@ from ssmcheck.control.capsule_pairs import pairwise_distances
 from ssmcheck.control.capsule_pairs_c import compiled_pairwise_distances
 from ssmcheck.control.linearisation import Linearisation, Lineariser
 from ssmcheck.control.problem import ControlProblem
+from ssmcheck.control.qp_condensed import CondensedDaqp, OcpStructure, condensed_solver
 from ssmcheck.control.ssm_geometry import PairGeometry, pair_geometry
 from ssmcheck.human import HumanCapsules, predict
 from ssmcheck.robot.capsules import capsule_labels
@@ -84,7 +87,10 @@ class MpcSettings:
     max_sqp_iterations: int = 30  # [-] full solve only
     sqp_step_tol: float = 1e-8  # [rad/s] full solve: stop when the step is this small
     check_tol: float = 1e-6  # tolerance of the stage-0 constraint check [m/s]
-    compiled: bool = False  # linearisation and capsule distances as gcc-compiled C (cached)
+    compiled: bool = True  # linearisation and capsule distances as gcc-compiled C (cached)
+    # QP back end of the RTI step: the condensed QP by DAQP, warm (:mod:`.qp_condensed`), or
+    # the multistage QP by HPIPM through casadi.conic.
+    qp_solver: Literal["daqp", "hpipm"] = "daqp"
 
     def __post_init__(self) -> None:
         from ssmcheck.errors import ProjectError
@@ -106,6 +112,8 @@ class MpcSettings:
             raise ProjectError("human_margin must be >= 0", field="mpc.human_margin")
         if self.solver not in ("rti", "ipopt"):
             raise ProjectError("solver must be 'rti' or 'ipopt'", field="mpc.solver")
+        if self.qp_solver not in ("daqp", "hpipm"):
+            raise ProjectError("qp_solver must be 'daqp' or 'hpipm'", field="mpc.qp_solver")
 
     def as_dict(self) -> dict:
         """Plain dict for the run metadata."""
@@ -526,6 +534,8 @@ class _QpLayout:
         self._call.inputs["h"][:] = h[keep]
         self._call.inputs["g"][:] = g[keep]
         self.ipopt: ca.Function | None = None
+        self.ng = ng
+        self.condensed: CondensedDaqp | None = None
 
     def new_qp(self, q: np.ndarray, s: float) -> _Qp:
         """Constant parts of a QP, with the current state ``x_0 = (q, s)`` fixed."""
@@ -583,6 +593,8 @@ class _QpLayout:
         z0[self._w_cols + n] = A_guess
         if ctrl.settings.solver == "ipopt":
             return self._solve_ipopt(qp, z0)
+        if ctrl.settings.qp_solver == "daqp":
+            return self._solve_condensed(qp)
         call = self._call
         z_fixed = np.zeros(self.nz)
         z_fixed[self._fixed_cols] = qp.lbx[self._fixed_cols]
@@ -608,6 +620,15 @@ class _QpLayout:
         z = z_fixed
         z[keep] = call.outputs["x"]
         return self._unpack(z), STATUS_OK
+
+    def _solve_condensed(self, qp: _Qp):
+        """The same QP condensed and solved by DAQP (:mod:`.qp_condensed`), warm started."""
+        if self.condensed is None:
+            c = self.ctrl
+            structure = OcpStructure(c.N, c.nx, c.nw, tuple(self.ng[: c.N]))
+            self.condensed = condensed_solver(structure, self.A_sparsity, self.h, self.g, _INF)
+        result = self.condensed.solve(qp.a, qp.lba, qp.uba, qp.lbx, qp.ubx)
+        return result.W, result.status
 
     def _unpack(self, z: np.ndarray) -> np.ndarray:
         nw = self.ctrl.nw

@@ -13,6 +13,7 @@ from scipy.spatial.transform import Rotation
 
 from ssmcheck.errors import InputError
 from ssmcheck.geometry import (
+    NORMAL_EPS,
     CapsuleDistance,
     capsule_distance,
     closest_points_segments,
@@ -316,10 +317,43 @@ def test_rotation_invariance(p: np.ndarray, ra: float, rb: float, q: np.ndarray)
 @_PROPS
 @given(_segments, _radius, _radius)
 def test_normal_is_unit_and_points_from_a_to_b(p: np.ndarray, ra: float, rb: float) -> None:
-    """|normal| = 1 always, and normal . (cb - ca) = |cb - ca| (it points from a to b)."""
+    """|normal| = 1 always; it points from a to b where the separation can tell a direction.
+
+    Where ``centre_distance >= NORMAL_EPS`` (1e-12 m, about 1000x the rounding of the closest
+    points, ~eps * |coordinates| ~ 1e-15 m here) the normal is ``(cb - ca) / |cb - ca|``, so
+    ``normal . (cb - ca) = |cb - ca|`` to rounding. Below it, ``cb - ca`` is within a few
+    hundred ulps of rounding noise and carries no direction: the documented fallback (unit
+    ``da x db``, or +x for parallel segments) is returned instead, and all that can be said is
+    ``|normal . (cb - ca)| <= |cb - ca|`` (Cauchy-Schwarz). Asserting the direction there
+    (the former form of this test) fails for points 0.9e-12 m apart on the -x side of each
+    other (issue 17), see :func:`test_normal_below_resolution_is_the_fallback`.
+    """
     r = capsule_distance(p[0], p[1], ra, p[2], p[3], rb)
     assert abs(np.linalg.norm(r.normal) - 1.0) <= 1e-12
-    assert abs(np.dot(r.normal, r.cb - r.ca) - r.centre_distance) <= 1e-12
+    diff = r.cb - r.ca
+    if r.centre_distance >= NORMAL_EPS:
+        assert abs(np.dot(r.normal, diff) - r.centre_distance) <= 1e-12
+    else:
+        assert abs(np.dot(r.normal, diff)) <= r.centre_distance + 1e-15
+        common = np.cross(p[1] - p[0], p[3] - p[2])
+        if np.linalg.norm(common) > 0.0:
+            assert_allclose(r.normal, common / np.linalg.norm(common), atol=1e-12)
+        else:
+            assert_array_equal(r.normal, [1.0, 0.0, 0.0])
+
+
+def test_normal_below_resolution_is_the_fallback() -> None:
+    """Two points 0.9e-12 m apart (b on the -x side of a): the +x fallback, not cb - ca.
+
+    The case Hypothesis found (issue 17): centre distance 0.9e-12 m < NORMAL_EPS, both segments
+    points, so ``da x db = 0`` and the fallback is +x, which points from b to a; the normal is
+    still a unit vector and ``|normal . (cb - ca)| = 0.9e-12 <= centre_distance``.
+    """
+    b = _v(-0.9e-12, 0, 0)
+    r = capsule_distance(_v(0, 0, 0), _v(0, 0, 0), 0.1, b, b, 0.1)
+    assert r.centre_distance == pytest.approx(0.9e-12, rel=1e-12)
+    assert_array_equal(r.normal, [1.0, 0.0, 0.0])
+    assert abs(np.dot(r.normal, r.cb - r.ca)) <= r.centre_distance
 
 
 # ---------------------------------------------------------------------- vectorised vs per pair

@@ -194,7 +194,7 @@ def test_gate_cli_missing_baseline_exits_2_before_simulating(tmp_path):
     """`ssmcheck gate` without a baseline fails at once with exit 2 and the fix."""
     project = tmp_path / "ssmcheck.yaml"
     project.write_text(
-        "robot: panda\nscenarios:\n"
+        f"robot: panda\nallow_paths: [{REPO}]\nscenarios:\n"
         f"  - trajectories: [{REPO / 'trajectories' / 'reel_insertion_panda.yaml'}]\n"
         f"    humans: [{REPO / 'human_traces' / 'nobody.csv'}]\n"
     )
@@ -227,7 +227,7 @@ def test_check_end_to_end_on_a_tiny_project(tmp_path):
     """`ssmcheck check` on reel insertion x nobody: exit 0, PASS, all four reports written."""
     project = tmp_path / "ssmcheck.yaml"
     project.write_text(
-        "robot: panda\nscenarios:\n"
+        f"robot: panda\nallow_paths: [{REPO}]\nscenarios:\n"
         f"  - trajectories: [{REPO / 'trajectories' / 'reel_insertion_panda.yaml'}]\n"
         f"    humans: [{REPO / 'human_traces' / 'nobody.csv'}]\n"
     )

@@ -22,6 +22,7 @@ def _project(tmp_path: Path, human: str, cell: str = "") -> Path:
     project.write_text(
         "version: 1\n"
         "robot: panda\n"
+        f"allow_paths: [{ROOT}]\n"
         f"{cell}"
         "scenarios:\n"
         f"  - trajectories: [{ROOT / 'trajectories' / 'reel_insertion_panda.yaml'}]\n"

@@ -252,8 +252,8 @@ def test_yaml_errors_name_file_and_field(tmp_path, case):
 
 
 def test_missing_file_is_refused(tmp_path):
-    """A path that does not exist gives 'trajectory file not found' naming it."""
-    with pytest.raises(TrajectoryError, match="trajectory file not found"):
+    """A path that does not exist gives 'cannot read trajectory file (No such file ...)'."""
+    with pytest.raises(TrajectoryError, match="cannot read trajectory file .No such file"):
         load_trajectory(tmp_path / "absent.yaml")
 
 

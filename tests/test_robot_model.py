@@ -276,7 +276,8 @@ def test_base_pose_that_is_not_a_rigid_transform_is_refused() -> None:
 
 
 def test_missing_mesh_is_refused(tmp_path: Path) -> None:
-    """A collision mesh that does not exist gives one line about the geometry."""
+    """A collision mesh that does not exist gives one line naming the mesh and the link
+    (not assimp's source file, issue 11)."""
     path = tmp_path / "mesh.urdf"
     path.write_text(
         chain_urdf(tmp_path)
@@ -289,7 +290,9 @@ def test_missing_mesh_is_refused(tmp_path: Path) -> None:
     )
     with pytest.raises(RobotModelError) as error:
         load_robot(path, task_frame="tip")
-    assert_one_line(error, str(path), "cannot load collision geometry")
+    assert_one_line(
+        error, str(path), "link[l1].collision.mesh", "collision mesh 'nowhere/x.stl' not found"
+    )
 
 
 def test_loading_a_robot_does_not_import_casadi() -> None:

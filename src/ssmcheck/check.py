@@ -43,7 +43,6 @@ from __future__ import annotations
 
 import json
 import os
-import tempfile
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -261,17 +260,9 @@ def write_baseline(path: Path, results: Sequence[VerificationResult], project: s
         "project": project,
         "scenarios": entries,
     }
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(json.dumps(document, indent=2) + "\n")
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    from ssmcheck.io.atomic import write_atomic
+
+    write_atomic(path, json.dumps(document, indent=2) + "\n", field="--baseline", mkdir=True)
 
 
 def validate_max_regression(value: float) -> None:

@@ -57,8 +57,29 @@ def _register() -> None:
 _register()
 
 
+def _usage_line(error: Exception) -> str:
+    """A command-line parser error on one line: the problem and where to find help."""
+    from ssmcheck.io.excerpt import sanitize
+
+    format_message = getattr(error, "format_message", None)
+    message = format_message() if callable(format_message) else str(error)
+    ctx = getattr(error, "ctx", None)
+    command = getattr(ctx, "command_path", None) or "ssmcheck"
+    return sanitize(f"{message} (see '{command} --help')")
+
+
+def _one_line_warning(message, category, filename, lineno, line=None) -> str:
+    """Warnings as ``warning: <message>``, without the Python source line."""
+    from ssmcheck.io.excerpt import sanitize
+
+    return f"warning: {sanitize(message)}\n"
+
+
 def main() -> None:
     """Console-script entry point: run the app, turn errors into exit codes."""
+    import warnings
+
+    warnings.formatwarning = _one_line_warning
     try:
         # Without standalone mode, click returns (not raises) the code of typer.Exit.
         code = app(standalone_mode=False)
@@ -75,7 +96,7 @@ def main() -> None:
         # to show themselves and carry their exit code (2).
         show = getattr(error, "show", None)
         if callable(show) and isinstance(getattr(error, "exit_code", None), int):
-            show()
+            typer.echo(f"error: {_usage_line(error)}", err=True)
             sys.exit(error.exit_code)
         typer.echo(f"internal error: {type(error).__name__}: {error}", err=True)
         sys.exit(EXIT_INTERNAL)

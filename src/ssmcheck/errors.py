@@ -12,6 +12,7 @@ EXIT_OK = 0
 EXIT_VIOLATION = 1
 EXIT_INPUT = 2
 EXIT_INTERNAL = 3
+MAX_FIELD_CHARS = 48  # a field name may come from the user's file (a column, a joint name)
 
 
 class SsmcheckError(Exception):
@@ -23,7 +24,10 @@ class SsmcheckError(Exception):
 class InputError(SsmcheckError):
     """A file or argument the user gave is wrong; the message names file, field and fix.
 
-    Rendered on one line as ``<file>: <field>: <problem> (<fix>)``.
+    Rendered on one line as ``<file>: <field>: <problem> (<fix>)``. Every part is sanitised
+    (control characters escaped, so a message is always one line); a ``field`` longer than
+    :data:`MAX_FIELD_CHARS` is cut, since it may come from the user's file. Quote file content
+    in ``problem`` only through :func:`ssmcheck.io.excerpt.excerpt`.
     """
 
     exit_code = EXIT_INPUT
@@ -36,10 +40,15 @@ class InputError(SsmcheckError):
         field: str | None = None,
         fix: str | None = None,
     ) -> None:
-        self.file = None if file is None else str(file)
-        self.field = field
-        self.problem = problem
-        self.fix = fix
+        from ssmcheck.io.excerpt import sanitize
+
+        if field is not None and len(field) > MAX_FIELD_CHARS:
+            field = field[:MAX_FIELD_CHARS] + "…"
+        self.file = None if file is None else sanitize(file)
+        self.field = None if field is None else sanitize(field)
+        self.problem = sanitize(problem)
+        self.fix = None if fix is None else sanitize(fix)
+        problem, fix, field = self.problem, self.fix, self.field
         parts = [p for p in (self.file, field) if p]
         text = ": ".join([*parts, problem])
         if fix:

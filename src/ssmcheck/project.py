@@ -12,18 +12,21 @@ Example (the bundled default at the repository root)::
       - trajectories: [trajectories/reel_insertion_panda.yaml]   # globs, relative to this file
         humans: [human_traces/nobody.csv, human_traces/*_hinder.csv]
     gate: {max_regression: 0.05}  # [-] allowed relative increase of the execution time
+    allow_paths: [../shared-data]  # optional: folders outside this one files may come from
     tolerances: {tol_p: 0.001, tol_o: 0.01}   # [m], [rad] path checks (tol_v: cell.ssm)
 
 Each scenario group expands into trajectory x human x controller; every glob must match at
 least one file. A scenario is named ``[<group name>.]<trajectory stem>+<human stem>@<controller>``
 (the run file name and the key in ``reports/baseline.json``); two scenarios with the same name
 are an error. Every error is one line naming the file, the field and the fix.
+
+Every file the project names (robot URDF, capsules, globs, human options) must resolve, links
+followed, inside the project folder or a folder of ``allow_paths`` (:mod:`ssmcheck.io.paths`).
 """
 
 from __future__ import annotations
 
 import dataclasses
-import glob
 import typing
 from pathlib import Path
 from typing import Any, Literal
@@ -33,6 +36,8 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from ssmcheck.cell import CellSettings, describe_validation_error, parse_cell, read_yaml
 from ssmcheck.control.nmpc import MpcSettings
 from ssmcheck.errors import ProjectError
+from ssmcheck.io.excerpt import excerpt
+from ssmcheck.io.paths import confine, confined_glob
 from ssmcheck.robot.model import JointLimit
 
 __all__ = ["PROJECT_FILE", "Project", "Scenario", "bundled_project_path", "load_project"]
@@ -104,6 +109,7 @@ class ProjectFile(_Strict):
     scenarios: list[ScenarioGroup] = Field(min_length=1)
     gate: GateSection = GateSection()
     tolerances: TolerancesSection = TolerancesSection()
+    allow_paths: list[str] = Field(default_factory=list)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -130,6 +136,7 @@ class Project:
     max_regression: float  # [-]
     tolerances: dict[str, float] = dataclasses.field(default_factory=dict)  # tol_p, tol_o
     joint_limits: dict[str, JointLimit] = dataclasses.field(default_factory=dict)
+    roots: tuple[Path, ...] = ()  # folders referenced files may be in (project + allow_paths)
 
     @property
     def folder(self) -> Path:
@@ -187,18 +194,36 @@ def load_project(path: str | Path) -> Project:
         problem, field = describe_validation_error(error)
         raise ProjectError(problem, file=path, field=field, fix=_fix_for(field)) from error
     folder = path.parent
+    roots = _roots(raw.allow_paths, folder, path)
     cell = _cell(raw.cell, path)
     return Project(
         path=path,
-        robot=_robot(raw.robot, folder, path),
-        capsules=_file(raw.capsules, folder, path, "capsules") if raw.capsules else None,
+        robot=_robot(raw.robot, folder, path, roots),
+        capsules=_file(raw.capsules, folder, path, "capsules", roots) if raw.capsules else None,
         cell=cell,
         mpc=_mpc(raw.mpc, path),
-        scenarios=_expand(raw, folder, path),
+        scenarios=_expand(raw, folder, path, roots),
         max_regression=raw.gate.max_regression,
         tolerances=raw.tolerances.model_dump(),
         joint_limits={j: JointLimit(**v.model_dump()) for j, v in raw.joint_limits.items()},
+        roots=roots,
     )
+
+
+def _roots(allow: list[str], folder: Path, path: Path) -> tuple[Path, ...]:
+    """The project folder and the existing folders of ``allow_paths``."""
+    roots = [folder]
+    for i, value in enumerate(allow):
+        candidate = (folder / Path(value).expanduser()).resolve()
+        if not candidate.is_dir():
+            raise ProjectError(
+                f"{excerpt(value)} is not a folder",
+                file=path,
+                field=f"allow_paths.{i}",
+                fix="list existing folders, relative to the project file",
+            )
+        roots.append(candidate)
+    return tuple(roots)
 
 
 def _fix_for(field: str | None) -> str:
@@ -220,32 +245,24 @@ def _cell(section: dict[str, Any], path: Path) -> CellSettings:
     return parse_cell(section, path)  # also warns when T_r is too short
 
 
-def _robot(robot: str, folder: Path, path: Path) -> str:
+def _robot(robot: str, folder: Path, path: Path, roots: tuple[Path, ...]) -> str:
     from ssmcheck.robot.catalog import NAMED_ROBOTS
 
     if robot in NAMED_ROBOTS:
         return robot
     candidate = (folder / robot).expanduser()
-    if candidate.is_file():
-        return str(candidate.resolve())
+    if candidate.exists() or candidate.is_symlink():
+        return str(_file(robot, folder, path, "robot", roots))
     raise ProjectError(
-        f"'{robot}' is neither a robot name nor a URDF file",
+        f"{excerpt(robot)} is neither a robot name nor a URDF file",
         file=path,
         field="robot",
         fix=f"use one of {', '.join(sorted(NAMED_ROBOTS))} or a URDF path relative to {folder}",
     )
 
 
-def _file(value: str, folder: Path, path: Path, field: str) -> Path:
-    candidate = (folder / value).expanduser()
-    if not candidate.is_file():
-        raise ProjectError(
-            f"file '{value}' not found",
-            file=path,
-            field=field,
-            fix=f"give a path relative to {folder}",
-        )
-    return candidate.resolve()
+def _file(value: str, folder: Path, path: Path, field: str, roots: tuple[Path, ...]) -> Path:
+    return confine(value, base=folder, roots=roots, file=path, field=field, error=ProjectError)
 
 
 def _mpc(section: dict[str, Any], path: Path) -> MpcSettings:
@@ -263,21 +280,15 @@ def _mpc(section: dict[str, Any], path: Path) -> MpcSettings:
         raise ProjectError(error.problem, file=path, field=error.field, fix=error.fix) from error
 
 
-def _glob(pattern: str, folder: Path, path: Path, field: str) -> list[Path]:
+def _glob(pattern: str, folder: Path, path: Path, field: str, roots: tuple[Path, ...]):
     if not pattern.strip():
         raise ProjectError("empty glob", file=path, field=field, fix="name a file or a pattern")
-    full = pattern if Path(pattern).is_absolute() else str(folder / pattern)
-    try:
-        matches = sorted(
-            Path(p).resolve() for p in glob.glob(full, recursive=True) if Path(p).is_file()
-        )
-    except (ValueError, OSError) as error:  # e.g. a malformed pattern
-        raise ProjectError(
-            f"invalid glob '{pattern}' ({error})", file=path, field=field, fix="fix the pattern"
-        ) from error
+    matches = confined_glob(
+        pattern, base=folder, roots=roots, file=path, field=field, error=ProjectError
+    )
     if not matches:
         raise ProjectError(
-            f"glob '{pattern}' matches no file",
+            f"glob {excerpt(pattern)} matches no file",
             file=path,
             field=field,
             fix=f"paths and globs are relative to {folder}",
@@ -285,7 +296,13 @@ def _glob(pattern: str, folder: Path, path: Path, field: str) -> list[Path]:
     return matches
 
 
-def _human_options(options: dict[str, Any], folder: Path, path: Path, field: str):
+def _human_options(
+    options: dict[str, Any], folder: Path, path: Path, field: str, roots: tuple[Path, ...]
+):
+    """``skeleton``: a YAML path; ``transform``: a YAML path or an inline mapping."""
+    from ssmcheck.errors import HumanTraceError
+    from ssmcheck.human.transform import transform_from_mapping
+
     out: dict[str, Any] = {}
     for key, value in options.items():
         if key not in _HUMAN_OPTIONS:
@@ -295,27 +312,45 @@ def _human_options(options: dict[str, Any], folder: Path, path: Path, field: str
                 field=f"{field}.{key}",
                 fix=f"human_options keys are {', '.join(_HUMAN_OPTIONS)}",
             )
-        out[key] = (
-            str(_file(value, folder, path, f"{field}.{key}")) if isinstance(value, str) else value
+        if isinstance(value, str):
+            out[key] = str(_file(value, folder, path, f"{field}.{key}", roots))
+            continue
+        if key == "transform" and isinstance(value, dict):
+            try:
+                transform_from_mapping(value, file=path)
+            except HumanTraceError as error:
+                raise ProjectError(
+                    error.problem, file=path, field=f"{field}.{key}", fix=error.fix
+                ) from error
+            out[key] = value
+            continue
+        kinds = "a YAML file path or a mapping" if key == "transform" else "a YAML file path"
+        raise ProjectError(
+            f"expected {kinds}, got a {type(value).__name__}",
+            file=path,
+            field=f"{field}.{key}",
+            fix="see human_options in the ssmcheck.project docstring",
         )
     return out
 
 
-def _expand(raw: ProjectFile, folder: Path, path: Path) -> tuple[Scenario, ...]:
+def _expand(
+    raw: ProjectFile, folder: Path, path: Path, roots: tuple[Path, ...]
+) -> tuple[Scenario, ...]:
     scenarios: dict[str, Scenario] = {}
     for g, group in enumerate(raw.scenarios):
         where = f"scenarios.{g}"
         trajectories = _unique(
             p
             for i, pattern in enumerate(group.trajectories)
-            for p in _glob(pattern, folder, path, f"{where}.trajectories.{i}")
+            for p in _glob(pattern, folder, path, f"{where}.trajectories.{i}", roots)
         )
         humans = _unique(
             p
             for i, pattern in enumerate(group.humans)
-            for p in _glob(pattern, folder, path, f"{where}.humans.{i}")
+            for p in _glob(pattern, folder, path, f"{where}.humans.{i}", roots)
         )
-        options = _human_options(group.human_options, folder, path, f"{where}.human_options")
+        options = _human_options(group.human_options, folder, path, f"{where}.human_options", roots)
         controllers = (
             [group.controller] if group.controller else list(dict.fromkeys(raw.controllers))
         )

@@ -133,7 +133,8 @@ def gate(
     )
     markdown = render_gate_markdown(outcome)
     gate_md = Path(out) / "gate.md"
-    gate_md.parent.mkdir(parents=True, exist_ok=True)
-    gate_md.write_text(markdown, encoding="utf-8")
+    from ssmcheck.io.atomic import write_atomic
+
+    write_atomic(gate_md, markdown, field="--out", mkdir=True)
     typer.echo(markdown, nl=False)
     raise SystemExit(outcome.exit_code)

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import csv
 import io
-import os
 import re
 from collections.abc import Sequence
 from pathlib import Path
@@ -32,6 +31,8 @@ import numpy as np
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.skeleton import SEGMENT_NAME
 from ssmcheck.human.trace import HumanTrace
+from ssmcheck.io.excerpt import excerpt
+from ssmcheck.io.limits import read_text
 
 NUMBER = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 """A plain decimal or scientific literal (no spaces, no ``nan``/``inf``, no ``_``)."""
@@ -53,13 +54,13 @@ def parse_number(text: str, *, file: str | Path, line: int, field: str) -> float
         return float(text)
     if _NOT_FINITE.fullmatch(text.strip()):
         raise HumanTraceError(
-            f"line {line}: {text!r} is not allowed",
+            f"line {line}: {excerpt(text)} is not allowed",
             file=file,
             field=field,
             fix="leave the cell blank for an untracked sample",
         )
     raise HumanTraceError(
-        f"line {line}: {text!r} is not a number",
+        f"line {line}: {excerpt(text)} is not a number",
         file=file,
         field=field,
         fix="use a plain number such as 0.25 or -1.5e-3",
@@ -70,7 +71,7 @@ def _segments_from_header(header: list[str], file: str | Path) -> tuple[str, ...
     if not header or header[0] != "t":
         got = header[0] if header else ""
         raise HumanTraceError(
-            f"line of the header: first column is {got!r}, expected 't'",
+            f"line of the header: first column is {excerpt(got)}, expected 't'",
             file=file,
             field="header",
             fix="the header starts with t, then 7 columns per segment (see human_traces/README.md)",
@@ -83,14 +84,14 @@ def _segments_from_header(header: list[str], file: str | Path) -> tuple[str, ...
         name = match.group(1) if match else None
         if name is None or not SEGMENT_NAME.match(name):
             raise HumanTraceError(
-                f"column {i + 2} is {first!r}, expected '<segment>.p0.x'",
+                f"column {i + 2} is {excerpt(first)}, expected '<segment>.p0.x'",
                 file=file,
                 field="header",
                 fix="per segment the columns are " + ", ".join(f"<segment>.{f}" for f in FIELDS),
             )
         if name in segments:
             raise HumanTraceError(
-                f"segment {name!r} appears twice (column {i + 2})",
+                f"segment {excerpt(name)} appears twice (column {i + 2})",
                 file=file,
                 field="header",
                 fix="give each segment one block of 7 columns",
@@ -100,7 +101,7 @@ def _segments_from_header(header: list[str], file: str | Path) -> tuple[str, ...
             found = cols[i + j] if i + j < len(cols) else None
             if found != want:
                 raise HumanTraceError(
-                    f"column {i + j + 2} is {found!r}, expected {want!r}"
+                    f"column {i + j + 2} is {excerpt(found)}, expected {want!r}"
                     if found is not None
                     else f"header ends after column {i + j + 1}, expected {want!r} next",
                     file=file,
@@ -126,17 +127,11 @@ def read_canonical_csv(path: str | Path) -> HumanTrace:
 
 
 def read_text_file(path: str | Path) -> str:
-    """The text of a UTF-8 file (a byte-order mark is dropped), or a HumanTraceError."""
-    try:
-        return Path(path).read_bytes().decode("utf-8-sig")
-    except OSError as error:
-        raise HumanTraceError(
-            f"cannot read file ({error.strerror})", file=path, fix="check the path"
-        ) from error
-    except UnicodeDecodeError as error:
-        raise HumanTraceError(
-            f"not UTF-8 text (byte {error.start})", file=path, fix="save the file as UTF-8 CSV"
-        ) from error
+    """The text of a UTF-8 file (a byte-order mark is dropped), or a HumanTraceError.
+
+    Bounded (``SSMCHECK_LIMIT_HUMAN``) and never a special file (:mod:`ssmcheck.io.limits`).
+    """
+    return read_text(path, "human", error=HumanTraceError)
 
 
 def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
@@ -203,7 +198,8 @@ def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
         if r > 0 and t[r] <= t[r - 1]:
             what = "duplicated time stamp" if t[r] == t[r - 1] else "time goes backwards"
             raise HumanTraceError(
-                f"line {line}: {what} t = {row[0]} (previous row t = {rows[r - 1][1][0]})",
+                f"line {line}: {what} t = {excerpt(row[0], quote=False)} "
+                f"(previous row t = {excerpt(rows[r - 1][1][0], quote=False)})",
                 file=file,
                 field="t",
                 fix="t must be strictly increasing; remove or fix the row",
@@ -214,7 +210,8 @@ def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
             if any(blank) and not all(blank):
                 missing = [f"{name}.{FIELDS[i]}" for i, b in enumerate(blank) if b]
                 raise HumanTraceError(
-                    f"line {line}: segment {name!r} is partially blank ({', '.join(missing)})",
+                    f"line {line}: segment {excerpt(name)} is partially blank "
+                    f"({', '.join(missing)})",
                     file=file,
                     field=name,
                     fix="leave all six endpoint cells blank (untracked) or fill all six",
@@ -235,7 +232,7 @@ def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
             value = parse_number(cells[6], file=file, line=line, field=field)
             if value < 0:
                 raise HumanTraceError(
-                    f"line {line}: negative radius {cells[6]}",
+                    f"line {line}: negative radius {excerpt(cells[6], quote=False)}",
                     file=file,
                     field=field,
                     fix="a radius is >= 0 [m]",
@@ -244,7 +241,8 @@ def parse_canonical_csv(text: str, *, file: str | Path) -> HumanTrace:
                 radius[g], radius_line[g] = value, line
             elif value != radius[g]:
                 raise HumanTraceError(
-                    f"line {line}: radius {cells[6]} differs from {float(radius[g])!r} on "
+                    f"line {line}: radius {excerpt(cells[6], quote=False)} differs from "
+                    f"{float(radius[g])!r} on "
                     f"line {radius_line[g]}",
                     file=file,
                     field=field,
@@ -307,20 +305,6 @@ def write_canonical_csv(
         raise HumanTraceError(
             "output file already exists", file=path, fix="choose another name or pass --force"
         )
-    text = format_canonical_csv(trace, comments)
-    tmp: str | None = None
-    try:
-        tmp = str(path.parent / f".{path.name}.{os.getpid()}.tmp")
-        with open(tmp, "x", encoding="utf-8", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-        tmp = None
-    except OSError as error:
-        raise HumanTraceError(
-            f"cannot write file ({error.strerror})",
-            file=path,
-            fix="check that the folder exists and is writable",
-        ) from error
-    finally:
-        if tmp is not None and os.path.exists(tmp):
-            os.unlink(tmp)
+    from ssmcheck.io.atomic import write_atomic
+
+    write_atomic(path, format_canonical_csv(trace, comments))

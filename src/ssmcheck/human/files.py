@@ -32,6 +32,7 @@ from ssmcheck.human.transform import (
     transform_from_mapping,
 )
 from ssmcheck.human.vicon import ViconExport, parse_vicon_objects, vicon_to_trace
+from ssmcheck.io.excerpt import excerpt
 
 CANONICAL = "canonical-csv"
 VICON = "vicon-objects"
@@ -63,7 +64,7 @@ def detect_format(text: str, *, file: str | Path) -> str:
         else "expected a canonical CSV (header starting with 't') or a Vicon Nexus 'Objects' export"
     )
     raise HumanTraceError(
-        f"unrecognised human trace format, first line {first[:40]!r}", file=file, fix=hint
+        f"unrecognised human trace format, first line {excerpt(first)}", file=file, fix=hint
     )
 
 

@@ -22,6 +22,7 @@ from typing import Any
 import numpy as np
 
 from ssmcheck.errors import HumanTraceError
+from ssmcheck.io.excerpt import excerpt
 from ssmcheck.yaml_file import read_yaml
 
 SEGMENT_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
@@ -46,14 +47,15 @@ class SegmentSpec:
     def __post_init__(self) -> None:
         if not SEGMENT_NAME.match(self.name):
             raise HumanTraceError(
-                f"invalid segment name {self.name!r}",
+                f"invalid segment name {excerpt(self.name)}",
                 field="segments",
                 fix="use letters, digits and '_' only, starting with a letter",
             )
         radius = float(self.radius)
         if not np.isfinite(radius) or radius < 0:
             raise HumanTraceError(
-                f"radius {self.radius!r} of segment {self.name!r} must be finite and >= 0",
+                f"radius {excerpt(self.radius)} of segment {excerpt(self.name)} must be finite "
+                "and >= 0",
                 field=f"segments.{self.name}.radius",
                 fix="give a radius in metres, e.g. 0.06",
             )

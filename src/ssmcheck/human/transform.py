@@ -23,6 +23,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ssmcheck.errors import HumanTraceError
+from ssmcheck.io.excerpt import excerpt
 from ssmcheck.yaml_file import read_yaml
 
 _UNIT_TOL = 1e-6  # [-] tolerance on |q| = 1 and on R^T R = I
@@ -218,7 +219,7 @@ def transform_from_mapping(data: Any, *, file: str | Path | None = None) -> Rigi
             raise HumanTraceError(error.problem, file=file, field=field, fix=error.fix) from error
         raise
     raise HumanTraceError(
-        f"unknown rotation kind {kind!r}",
+        f"unknown rotation kind {excerpt(kind)}",
         file=file,
         field="rotation",
         fix="use one of " + ", ".join(_ROTATION_KEYS),
@@ -231,7 +232,7 @@ def _vector(value: Any, n: int, field: str, file: str | Path | None) -> np.ndarr
     ok = ok and all(isinstance(v, int | float) and not isinstance(v, bool) for v in value)
     if not ok or not np.all(np.isfinite(np.asarray(value, dtype=float))):
         raise HumanTraceError(
-            f"expected a list of {n} finite numbers, got {value!r}", file=file, field=field
+            f"expected a list of {n} finite numbers, got {excerpt(value)}", file=file, field=field
         )
     return np.asarray(value, dtype=float)
 

@@ -31,6 +31,8 @@ from ssmcheck.human.canonical_csv import NUMBER, parse_number, read_text_file
 from ssmcheck.human.skeleton import DEFAULT_SKELETON, Skeleton
 from ssmcheck.human.trace import HumanTrace
 from ssmcheck.human.transform import DEFAULT_TRANSFORM, RigidTransform
+from ssmcheck.io.excerpt import excerpt
+from ssmcheck.io.limits import env_name, limit
 
 COLUMNS = ("RX", "RY", "RZ", "TX", "TY", "TZ")
 """Columns per object, in the required order."""
@@ -78,7 +80,7 @@ class ViconExport:
 def _only_first(row: list[str], line: int, what: str, file: str | Path) -> str:
     if not row or any(c.strip() for c in row[1:]):
         raise HumanTraceError(
-            f"line {line}: expected {what} alone on the line, got {','.join(row)[:60]!r}",
+            f"line {line}: expected {what} alone on the line, got {excerpt(','.join(row))}",
             file=file,
             field="header",
             fix="this is not an unmodified Vicon Nexus 'Objects' export",
@@ -113,7 +115,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
     kind = _only_first(rows[0], 1, "'Objects'", file)
     if kind != "Objects":
         raise HumanTraceError(
-            f"line 1 is {kind!r}, expected 'Objects'",
+            f"line 1 is {excerpt(kind)}, expected 'Objects'",
             file=file,
             field="header",
             fix="export segment poses ('Objects'); marker 'Trajectories' are not supported",
@@ -143,7 +145,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
     for c, name in enumerate(columns[2:]):
         if name != COLUMNS[c % 6]:
             raise HumanTraceError(
-                f"line 4, column {c + 3} is {name!r}, expected {COLUMNS[c % 6]!r}",
+                f"line 4, column {c + 3} is {excerpt(name)}, expected {COLUMNS[c % 6]!r}",
                 file=file,
                 field="header",
                 fix="columns must come as RX,RY,RZ,TX,TY,TZ per object, as Vicon writes them",
@@ -162,7 +164,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
             keypoints.append(keypoint_name(cell))
         elif cell.strip():
             raise HumanTraceError(
-                f"line 3, column {c + 1}: unexpected {cell!r}",
+                f"line 3, column {c + 1}: unexpected {excerpt(cell)}",
                 file=file,
                 field="header",
                 fix="object names must stand above the RX column of their object",
@@ -179,14 +181,14 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
         pos_u = units[5 + 6 * i : 8 + 6 * i]
         if len(set(rot_u)) != 1 or rot_u[0] not in ANGLE_UNITS:
             raise HumanTraceError(
-                f"line 5: rotation units of {name!r} are {rot_u}",
+                f"line 5: rotation units of {excerpt(name)} are {excerpt(rot_u)}",
                 file=file,
                 field=f"{name} RX..RZ",
                 fix=f"expected one of {sorted(ANGLE_UNITS)} for all three",
             )
         if len(set(pos_u)) != 1 or pos_u[0] not in LENGTH_UNITS:
             raise HumanTraceError(
-                f"line 5: translation units of {name!r} are {pos_u}",
+                f"line 5: translation units of {excerpt(name)} are {excerpt(pos_u)}",
                 file=file,
                 field=f"{name} TX..TZ",
                 fix=f"expected one of {sorted(LENGTH_UNITS)} for all three",
@@ -197,6 +199,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
     if not data:
         raise HumanTraceError("no data rows after the 5 header lines", file=file, field="rows")
     k = len(data)
+    max_gap = limit("vicon_gap")
     frame = np.empty(k, dtype=np.int64)
     values = np.full((k, n_obj, 6), np.nan)
     n_cols = len(columns)
@@ -210,15 +213,15 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
                 field="rows",
                 fix="the row is truncated or has extra cells; use an unmodified export",
             )
-        if not re.fullmatch(r"\d+", row[0]):
+        if not re.fullmatch(r"\d{1,15}", row[0]):
             raise HumanTraceError(
-                f"line {line}: frame number {row[0]!r} is not a positive integer",
+                f"line {line}: frame number {excerpt(row[0])} is not a positive integer",
                 file=file,
                 field="Frame",
             )
         if row[1] != "0":
             raise HumanTraceError(
-                f"line {line}: Sub Frame {row[1]!r}, only 0 is supported",
+                f"line {line}: Sub Frame {excerpt(row[1])}, only 0 is supported",
                 file=file,
                 field="Sub Frame",
                 fix="export at the capture rate, without sub-frames",
@@ -232,6 +235,14 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
                 file=file,
                 field="Frame",
                 fix="remove the repeated or out-of-order rows",
+            )
+        if r > 0 and frame[r] - frame[r - 1] - 1 > max_gap:
+            raise HumanTraceError(
+                f"line {line}: frame {frame[r]} after {frame[r - 1]} skips more than {max_gap} "
+                "frames",
+                file=file,
+                field="Frame",
+                fix=f"export the recording without the jump, or raise {env_name('vicon_gap')}",
             )
         if cells_ok.fullmatch(",".join(row[2:])):  # fast path: every cell blank or a number
             vals = np.array([c if c else "nan" for c in row[2:]], dtype=float)
@@ -248,7 +259,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
                     continue
                 if any(blank):
                     raise HumanTraceError(
-                        f"line {line}: {part} of {name!r} is partially blank",
+                        f"line {line}: {part} of {excerpt(name)} is partially blank",
                         file=file,
                         field=f"{name} {'/'.join(COLUMNS[offset : offset + 3])}",
                         fix="a lost object has all its cells blank",
@@ -258,6 +269,13 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
                         cell, file=file, line=line, field=f"{name} {COLUMNS[offset + j]}"
                     )
     first = int(frame[0])
+    if int(frame[-1]) - first + 1 > 2 * k + max_gap:  # memory stays proportional to the file
+        raise HumanTraceError(
+            f"frames {first}..{int(frame[-1])} span more than twice the {k} rows in the file",
+            file=file,
+            field="Frame",
+            fix="export every frame (blank cells for lost objects) instead of skipping rows",
+        )
     full = np.arange(first, int(frame[-1]) + 1)
     absent = tuple(int(f) for f in np.setdiff1d(full, frame))
     filled = np.full((full.size, n_obj, 6), np.nan)

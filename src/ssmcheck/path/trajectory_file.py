@@ -26,9 +26,13 @@ from pydantic import (
 )
 
 from ssmcheck.errors import TrajectoryError
+from ssmcheck.io.excerpt import excerpt
+from ssmcheck.io.limits import read_bytes
+from ssmcheck.io.paths import confine, project_roots
 from ssmcheck.path.ik import pose_error, solve_ik
 from ssmcheck.path.task_path import QUATERNION_NORM_TOLERANCE, TaskPath, check_quaternions
 from ssmcheck.path.timing import Timing, constant_timing, csv_timing, toppra_timing
+from ssmcheck.yaml_file import DuplicateKeyError, load_yaml_text
 
 if TYPE_CHECKING:
     from ssmcheck.robot.model import RobotModel
@@ -118,13 +122,15 @@ class TrajectoryFileModel(_Strict):
     def _q0_shape(cls, value: Any) -> Any:
         if isinstance(value, str):
             if value != "ik":
-                raise ValueError(f"{value!r} is not a joint list; the only word allowed is 'ik'")
+                raise ValueError(
+                    f"{excerpt(value)} is not a joint list; the only word allowed is 'ik'"
+                )
             return value
         if not isinstance(value, list) or not value:
             raise ValueError("must be a list of joint positions [rad] or the word 'ik'")
         for i, item in enumerate(value):
             if isinstance(item, bool) or not isinstance(item, int | float):
-                raise ValueError(f"entry {i} ({item!r}) is not a number")
+                raise ValueError(f"entry {i} ({excerpt(item)}) is not a number")
             if not np.isfinite(item):
                 raise ValueError(f"entry {i} is {item}, not a finite number")
         return [float(v) for v in value]
@@ -217,11 +223,12 @@ class TaskTrajectory:
         """
         if robot.task_frame != self.task_frame:
             raise TrajectoryError(
-                f"the trajectory is for frame {self.task_frame!r} but the robot model's task "
+                f"the trajectory is for frame {excerpt(self.task_frame)} but the robot model's "
+                "task "
                 f"frame is {robot.task_frame!r}",
                 file=self.source,
                 field="task_frame",
-                fix=f"load the robot with task_frame={self.task_frame!r}",
+                fix=f"load the robot with task_frame={excerpt(self.task_frame)}",
             )
         position, rotation = self.start_pose()
         if self.q0 is None:
@@ -250,7 +257,7 @@ class TaskTrajectory:
         e_p, e_o = pose_error(robot, q0, position, check_rotation)
         if e_p > tol_p or e_o > tol_o:
             raise TrajectoryError(
-                f"q0 does not put {self.task_frame!r} on the first waypoint: position error "
+                f"q0 does not put {excerpt(self.task_frame)} on the first waypoint: position error "
                 f"{e_p:.4g} m (tolerance {tol_p:g}), orientation error {e_o:.4g} rad "
                 f"(tolerance {tol_o:g})",
                 file=self.source,
@@ -265,37 +272,14 @@ def _sha256(data: bytes) -> str:
     return hashlib.sha256(data).hexdigest()
 
 
-class _UniqueKeyLoader(yaml.SafeLoader):
-    """SafeLoader that refuses duplicated mapping keys instead of keeping the last one."""
-
-
-class _DuplicateKeyError(yaml.constructor.ConstructorError):
-    def __init__(self, key: Any, first: yaml.Mark, again: yaml.Mark) -> None:
-        super().__init__(None, None, f"duplicated key {key!r}", again)
-        self.key = key
-        self.first_line = first.line + 1
-
-
-def _construct_mapping(loader: _UniqueKeyLoader, node: yaml.MappingNode, deep: bool = False):
-    seen: dict[Any, yaml.Mark] = {}
-    for key_node, _ in node.value:
-        key = loader.construct_object(key_node, deep=deep)
-        if key in seen:
-            raise _DuplicateKeyError(key, seen[key], key_node.start_mark)
-        seen[key] = key_node.start_mark
-    return loader.construct_mapping(node, deep=deep)
-
-
-_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, _construct_mapping)
-
-
 def _read_yaml(path: Path, text: str) -> dict:
     try:
-        document = yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - SafeLoader subclass
-    except _DuplicateKeyError as error:
+        document = load_yaml_text(text)
+    except DuplicateKeyError as error:
         mark = error.problem_mark
         raise TrajectoryError(
-            f"duplicated key {error.key!r} (first at line {error.first_line}); YAML would keep "
+            f"duplicated key {excerpt(error.key)} (first at line {error.first_line}); YAML "
+            "would keep "
             "only the last",
             file=path,
             field=f"line {mark.line + 1}, column {mark.column + 1}",
@@ -306,7 +290,10 @@ def _read_yaml(path: Path, text: str) -> dict:
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else None
         problem = getattr(error, "problem", None) or str(error).splitlines()[0]
         raise TrajectoryError(
-            f"invalid YAML: {problem}", file=path, field=where, fix="fix the YAML syntax there"
+            f"invalid YAML: {excerpt(problem, 60)}",
+            file=path,
+            field=where,
+            fix="fix the YAML syntax there",
         ) from error
     if document is None:
         raise TrajectoryError(
@@ -368,7 +355,7 @@ def _validation_error(path: Path, error: ValidationError, document: dict) -> Tra
     if kind == "extra_forbidden":
         allowed = _allowed_keys(loc, document)
         return TrajectoryError(
-            f"unknown key {loc[-1]!r}{suffix}",
+            f"unknown key {excerpt(loc[-1])}{suffix}",
             file=path,
             field=field,
             fix=f"valid keys here: {', '.join(allowed)}" if allowed else "remove it",
@@ -383,23 +370,17 @@ def _validation_error(path: Path, error: ValidationError, document: dict) -> Tra
     message = first["msg"].removeprefix("Value error, ")
     value = first.get("input")
     if kind in ("finite_number", "float_type", "float_parsing") and not isinstance(value, dict):
-        message = f"{message}, got {value!r}"
+        message = f"{message}, got {excerpt(repr(value))}"
     return TrajectoryError(f"{message}{suffix}", file=path, field=field)
 
 
 def _read_csv(csv_path: Path, field: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, str]:
     """Read a timed CSV: ``(t [s], positions [m], quaternions xyzw or None, sha256)``."""
-    try:
-        data = csv_path.read_bytes()
-    except FileNotFoundError as error:
+    data = read_bytes(csv_path, "trajectory_csv", error=TrajectoryError, what="CSV", field=field)
+    if b"\x00" in data:
         raise TrajectoryError(
-            f"CSV file {str(csv_path)!r} not found",
-            file=csv_path,
-            field=field,
-            fix="give a path relative to the YAML file",
-        ) from error
-    except OSError as error:
-        raise TrajectoryError(f"cannot read CSV: {error}", file=csv_path) from error
+            "the CSV contains NUL bytes (binary, not text)", file=csv_path, fix="give a text CSV"
+        )
     try:
         text = data.decode("utf-8-sig")
     except UnicodeDecodeError as error:
@@ -420,7 +401,7 @@ def _read_csv(csv_path: Path, field: str) -> tuple[np.ndarray, np.ndarray, np.nd
     for name in header:
         if name not in CSV_COLUMNS:
             raise TrajectoryError(
-                f"unknown column {name!r}",
+                f"unknown column {excerpt(name)}",
                 file=csv_path,
                 field=f"line {header_line} (header)",
                 fix=f"columns are {', '.join(CSV_COLUMNS)} (t in s, x y z in m, quaternion "
@@ -429,7 +410,7 @@ def _read_csv(csv_path: Path, field: str) -> tuple[np.ndarray, np.ndarray, np.nd
     duplicated = sorted({name for name in header if header.count(name) > 1})
     if duplicated:
         raise TrajectoryError(
-            f"column {duplicated[0]!r} appears more than once",
+            f"column {excerpt(duplicated[0])} appears more than once",
             file=csv_path,
             field=f"line {header_line} (header)",
         )
@@ -470,11 +451,11 @@ def _read_csv(csv_path: Path, field: str) -> tuple[np.ndarray, np.ndarray, np.nd
                 number_value = float(cell)
             except ValueError as error:
                 raise TrajectoryError(
-                    f"{cell.strip()!r} is not a number", file=csv_path, field=where
+                    f"{excerpt(cell.strip())} is not a number", file=csv_path, field=where
                 ) from error
             if not np.isfinite(number_value):
                 raise TrajectoryError(
-                    f"{cell.strip()} is not a finite number (NaN or infinity)",
+                    f"{excerpt(cell.strip())} is not a finite number (NaN or infinity)",
                     file=csv_path,
                     field=where,
                 )
@@ -587,14 +568,7 @@ def load_trajectory(path: str | Path) -> TaskTrajectory:
         TrajectoryError: anything wrong with the file, one line naming file and field.
     """
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except FileNotFoundError as error:
-        raise TrajectoryError(
-            "trajectory file not found", file=path, fix="check the path"
-        ) from error
-    except (IsADirectoryError, OSError) as error:
-        raise TrajectoryError(f"cannot read the file: {error.strerror}", file=path) from error
+    data = read_bytes(path, "trajectory", error=TrajectoryError, what="trajectory file")
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as error:
@@ -612,7 +586,15 @@ def load_trajectory(path: str | Path) -> TaskTrajectory:
     if spec.path.waypoints is not None:
         positions, quaternions = _waypoint_arrays(path, spec.path.waypoints)
     else:
-        csv_path = path.parent / str(spec.path.csv)
+        csv_path = confine(
+            str(spec.path.csv),
+            base=path.parent,
+            roots=project_roots(path),
+            file=path,
+            field="path.csv",
+            error=TrajectoryError,
+            what="CSV",
+        )
         csv_times, positions, quaternions, csv_sha = _read_csv(csv_path, "path.csv")
     if spec.kind == "pose" and quaternions is None:
         raise TrajectoryError(

@@ -9,13 +9,12 @@ report, and a target that is one of the verified run's inputs is refused.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NamedTuple
 
 from ssmcheck.errors import UsageError
+from ssmcheck.io.atomic import OutputError, write_atomic
 from ssmcheck.report.html import render_html
 from ssmcheck.report.json_ import render_json
 from ssmcheck.report.junit import render_junit
@@ -92,17 +91,9 @@ def _input_paths(results: Sequence[VerificationResult]) -> dict[Path, str]:
 
 
 def _write_atomic(path: Path, text: str) -> None:
-    """Write ``text`` (UTF-8) to a temporary file in ``path``'s directory and rename it over."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    """Write ``text`` (UTF-8) atomically (:func:`ssmcheck.io.atomic.write_atomic`)."""
+
+    write_atomic(path, text, field=_OPTION, mkdir=True)
 
 
 def write_reports(
@@ -159,9 +150,9 @@ def write_reports(
             rendered[spec.format] = FORMATS[spec.format](results, title=title)
         try:
             _write_atomic(spec.path, rendered[spec.format])
-        except OSError as e:
+        except OutputError as e:
             raise UsageError(
-                f"cannot write the {spec.format} report: {e.strerror or e}",
+                f"cannot write the {spec.format} report: {e.problem.removeprefix('cannot write ')}",
                 file=spec.path,
                 field=_OPTION,
                 fix="choose a writable path",

@@ -52,7 +52,6 @@ import hashlib
 import json
 import math
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -63,7 +62,8 @@ import pinocchio as pin
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
-from ssmcheck.errors import RobotModelError
+from ssmcheck.errors import InputError, RobotModelError
+from ssmcheck.io.limits import read_bytes, read_text
 
 if TYPE_CHECKING:
     from ssmcheck.robot.model import RobotModel
@@ -431,7 +431,7 @@ _LinkFit = tuple[np.ndarray, np.ndarray, float]
 
 def _read_cache(path: Path, key: str, links: Sequence[str]) -> dict[str, _LinkFit] | None:
     try:
-        content = json.loads(path.read_text(encoding="utf-8"))
+        content = json.loads(read_bytes(path, "json"))
         if content["format"] != _CACHE_FORMAT or content["key"] != key:
             return None
         fits = {
@@ -442,7 +442,7 @@ def _read_cache(path: Path, key: str, links: Sequence[str]) -> dict[str, _LinkFi
             )
             for entry in content["capsules"]
         }
-    except (OSError, ValueError, KeyError, TypeError):
+    except (InputError, ValueError, KeyError, TypeError):  # a bad cache only costs a refit
         return None
     if sorted(fits) != sorted(links) or any(
         p0.shape != (3,) or p1.shape != (3,) for p0, p1, _ in fits.values()
@@ -463,18 +463,12 @@ def _write_cache(path: Path, key: str, robot: RobotModel, fits: Mapping[str, _Li
             for link, (p0, p1, radius) in fits.items()
         ],
     }
-    temporary: str | None = None
+    from ssmcheck.io.atomic import OutputError, write_atomic
+
     try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(
-            "w", dir=path.parent, suffix=".tmp", delete=False, encoding="utf-8"
-        ) as handle:
-            temporary = handle.name
-            json.dump(content, handle, indent=1)
-        os.replace(temporary, path)
-    except OSError:  # a read-only or full cache folder only costs a refit next time
-        if temporary is not None:
-            Path(temporary).unlink(missing_ok=True)
+        write_atomic(path, json.dumps(content, indent=1), mkdir=True)
+    except OutputError:  # a read-only or full cache folder only costs a refit next time
+        pass
 
 
 def fit_capsules(robot: RobotModel, cache_dir: Path | None = None) -> tuple[Capsule, ...]:
@@ -542,15 +536,12 @@ def _validation_message(error: ValidationError) -> tuple[str, str]:
 
 def read_capsule_file(path: str | Path) -> CapsuleFile:
     """Parse and validate a capsule YAML file (plain list or mapping form)."""
+    from ssmcheck.yaml_file import load_yaml_text
+
     path = Path(path)
+    text = read_text(path, "yaml", error=RobotModelError, what="capsule file")
     try:
-        data = yaml.safe_load(path.read_text(encoding="utf-8"))
-    except OSError as error:
-        raise RobotModelError(
-            f"cannot read capsule file: {error.strerror or error}",
-            file=path,
-            fix="check the path of the capsule YAML file",
-        ) from error
+        data = load_yaml_text(text)
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""

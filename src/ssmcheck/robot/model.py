@@ -21,7 +21,12 @@ import numpy as np
 import pinocchio as pin
 
 from ssmcheck.errors import RobotModelError
+from ssmcheck.io.excerpt import excerpt
+from ssmcheck.io.limits import read_text
+from ssmcheck.io.native import captured_stderr
+from ssmcheck.io.paths import project_roots, refuse_special
 from ssmcheck.robot.catalog import named_robot_urdf, share_directory
+from ssmcheck.robot.urdf_checks import check_meshes, check_numbers
 
 
 @dataclass(frozen=True)
@@ -86,9 +91,16 @@ class RobotModel:
         return dataclasses.replace(self, capsules=tuple(capsules))
 
 
-def file_sha256(path: Path) -> str:
-    """SHA-256 hex digest of a file's bytes."""
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+def file_sha256(path: str | Path) -> str:
+    """SHA-256 hex digest of a file's bytes (streamed; never a special file)."""
+    refuse_special(path, error=RobotModelError)
+    try:
+        with open(path, "rb") as handle:
+            return hashlib.file_digest(handle, "sha256").hexdigest()
+    except OSError as error:
+        raise RobotModelError(
+            f"cannot read file ({error.strerror})", file=path, fix="check the path"
+        ) from error
 
 
 def resolve_urdf(robot: str | Path) -> tuple[str, Path, str | None]:
@@ -110,10 +122,7 @@ def resolve_urdf(robot: str | Path) -> tuple[str, Path, str | None]:
 
 
 def _parse_urdf(urdf_path: Path) -> tuple[str, ET.Element]:
-    try:
-        text = urdf_path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as error:
-        raise RobotModelError(f"cannot read URDF: {error}", file=urdf_path) from error
+    text = read_text(urdf_path, "urdf", error=RobotModelError, what="URDF")
     try:
         root = ET.fromstring(text)
     except ET.ParseError as error:
@@ -237,19 +246,36 @@ def load_robot(
     """
     name, urdf_path, default_frame = resolve_urdf(robot)
     _, root = _parse_urdf(urdf_path)
+    check_numbers(urdf_path, root)
+    check_meshes(
+        urdf_path,
+        root,
+        _package_dirs(urdf_path),
+        (*project_roots(urdf_path), share_directory()),
+    )
     xml, continuous, mimic = _prepare_xml(urdf_path, root)
+    with captured_stderr() as native:
+        try:
+            full_model = pin.buildModelFromXML(xml)
+        except (RuntimeError, ValueError) as error:
+            detail = native.first_line() or str(error).strip()
+            raise RobotModelError(
+                f"pinocchio cannot build the model: {excerpt(detail, 80, quote=False)}",
+                file=urdf_path,
+                fix="fix the URDF element named there",
+            ) from error
     try:
-        full_model = pin.buildModelFromXML(xml)
-    except (RuntimeError, ValueError) as error:
-        raise RobotModelError(
-            f"pinocchio cannot build the model: {error}", file=urdf_path
-        ) from error
-    try:
-        full_geometry = pin.buildGeomFromUrdfString(
-            full_model, xml, pin.GeometryType.COLLISION, package_dirs=_package_dirs(urdf_path)
-        )
+        with captured_stderr() as native:
+            full_geometry = pin.buildGeomFromUrdfString(
+                full_model, xml, pin.GeometryType.COLLISION, package_dirs=_package_dirs(urdf_path)
+            )
     except (RuntimeError, ValueError, OSError) as error:
-        message = str(error).strip().splitlines()[0] if str(error).strip() else repr(error)
+        lines = [
+            line.strip()
+            for line in f"{error}\n{native.text}".splitlines()
+            if line.strip() and not line.strip().startswith(("From file", "at line", "in "))
+        ]
+        message = excerpt(lines[0] if lines else repr(error), 80, quote=False)
         raise RobotModelError(
             f"cannot load collision geometry: {message}",
             file=urdf_path,

@@ -103,20 +103,33 @@ def write_run(path: Path, table: pd.DataFrame, metadata: RunMetadata) -> None:
     meta = dict(arrow.schema.metadata or {})
     meta[METADATA_KEY] = metadata.model_dump_json().encode()
     arrow = arrow.replace_schema_metadata(meta)
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    pq.write_table(arrow, tmp)
-    tmp.replace(path)
+    from ssmcheck.io.atomic import write_atomic
+
+    write_atomic(path, lambda f: pq.write_table(arrow, f), field="--output", mkdir=True)
 
 
 def read_run(path: Path) -> Run:
     """Read and validate a run file; every problem is a one-line RunFileError."""
+    from ssmcheck.io.excerpt import excerpt
+    from ssmcheck.io.limits import env_name, limit, read_bytes
+
     path = Path(path)
-    if not path.is_file():
+    if not path.exists():
         raise RunFileError("run file not found", file=path, fix="check the path")
+    data = read_bytes(path, "run", error=RunFileError, what="run file")
     try:
-        arrow = pq.read_table(path)
+        parquet = pq.ParquetFile(pa.BufferReader(data))
+        unpacked = sum(
+            parquet.metadata.row_group(i).total_byte_size
+            for i in range(parquet.metadata.num_row_groups)
+        )
+        if unpacked > limit("run"):  # a compression bomb
+            raise RunFileError(
+                f"run file unpacks to {unpacked} bytes, above the limit",
+                file=path,
+                fix=f"raise {env_name('run')} if the run is genuine",
+            )
+        arrow = parquet.read()
     except (pa.ArrowException, OSError) as error:
         raise RunFileError(
             f"not a readable Parquet file ({type(error).__name__})",
@@ -138,7 +151,7 @@ def read_run(path: Path) -> Run:
     if not isinstance(data, dict) or data.get("schema_version") != SCHEMA_VERSION:
         version = data.get("schema_version") if isinstance(data, dict) else None
         raise RunFileError(
-            f"unsupported run schema version {version!r}",
+            f"unsupported run schema version {excerpt(version)}",
             file=path,
             field="metadata.schema_version",
             fix=f"this ssmcheck reads version {SCHEMA_VERSION}",

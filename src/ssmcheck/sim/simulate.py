@@ -15,7 +15,7 @@ from ssmcheck.cell import CellSettings
 from ssmcheck.control.nmpc import MpcSettings, NmpcController
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.scaling import ScalingController
-from ssmcheck.errors import UsageError
+from ssmcheck.errors import ProjectError, TrajectoryError, UsageError
 from ssmcheck.human import load_human_trace
 from ssmcheck.path import load_trajectory
 from ssmcheck.robot.capsules import capsule_labels
@@ -86,6 +86,9 @@ def simulate(
     """
     cell = request.cell
     trajectory = load_trajectory(request.trajectory)
+    nominal = float(trajectory.timing.nominal_duration)
+    timeout = cell.timeout_factor * nominal + 1.0  # [s]
+    _check_budget(request, timeout, cell.control_period)
     if robot is None or trajectory.task_frame != robot.task_frame:
         robot = load_robot(
             request.robot,
@@ -104,7 +107,6 @@ def simulate(
         dt=cell.control_period,
     )
     controller = build_controller(problem, request.controller, request.mpc)
-    nominal = float(trajectory.timing.nominal_duration)
     loop = run_closed_loop(
         problem,
         controller,
@@ -112,7 +114,7 @@ def simulate(
         q0,
         latency=cell.sensor_latency,
         gap_policy=cell.gaps.policy(),
-        timeout=cell.timeout_factor * nominal + 1.0,
+        timeout=timeout,
         on_step=on_step,
     )
     metadata = RunMetadata(
@@ -166,11 +168,33 @@ def simulate(
 def write_planned_csv(path: Path, table: pd.DataFrame, joint_names) -> None:
     """The planned joint trajectory for a robot program: ``t`` [s], ``q.*`` [rad], ``u.*``."""
     columns = ["t"] + [f"q.{j}" for j in joint_names] + [f"u.{j}" for j in joint_names]
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(path.name + ".tmp")
-    table[columns].to_csv(tmp, index=False, float_format="%.12g")
-    tmp.replace(path)
+    from ssmcheck.io.atomic import write_atomic
+
+    text = table[columns].to_csv(index=False, float_format="%.12g", lineterminator="\n")
+    write_atomic(path, text, field="--planned-csv", mkdir=True)
+
+
+def _check_budget(request: SimulationRequest, timeout: float, dt: float) -> None:
+    """Refuse a run whose timeout [s] or number of control periods is above the limits."""
+    from ssmcheck.io.limits import check_work
+
+    check_work(
+        "sim_time",
+        timeout,
+        error=TrajectoryError,
+        problem="the run's timeout = timeout_factor x nominal duration + 1 s",
+        file=request.trajectory,
+        field="timing",
+        fix="raise the nominal speed (sdot_hat) or lower cell.timeout_factor",
+    )
+    check_work(
+        "sim_steps",
+        timeout / dt,
+        error=ProjectError,
+        problem="the run's timeout over the control period",
+        field="cell.control_period",
+        fix="use a longer control period",
+    )
 
 
 def _input(path: Path) -> InputFile:

@@ -109,7 +109,7 @@ def test_gate_fails_on_a_cycle_time_regression(tmp_path):
     (changed / "trajectories" / "reel_insertion_panda.yaml").write_text(longer, encoding="utf-8")
     project = changed / "ssmcheck.yaml"
     project.write_text(
-        "version: 1\nrobot: panda\nscenarios:\n"
+        f"version: 1\nrobot: panda\nallow_paths: [{ROOT / 'human_traces'}]\nscenarios:\n"
         "  - trajectories: [trajectories/reel_insertion_panda.yaml]\n"
         f"    humans: [{ROOT / 'human_traces' / 'ee_hinder.csv'}]\n"
         "    controller: mpc\n",

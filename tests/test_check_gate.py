@@ -210,13 +210,17 @@ def test_gate_cli_missing_baseline_exits_2_before_simulating(tmp_path):
     assert not (tmp_path / "r" / "runs").exists()
 
 
-def test_default_project_is_local_file_else_bundled(tmp_path, monkeypatch):
-    """Without PROJECT, ./ssmcheck.yaml is used when present, else the bundled default."""
+def test_default_project_is_the_local_file_and_nothing_else(tmp_path, monkeypatch):
+    """Without PROJECT, ./ssmcheck.yaml is used; with none there, a usage error naming the fix
+    (issue 12: a CI job started in the wrong folder must not run the bundled demo)."""
     from ssmcheck.commands.check import _project_path
-    from ssmcheck.project import bundled_project_path
 
     monkeypatch.chdir(tmp_path)
-    assert _project_path(None) == bundled_project_path() == (REPO / "ssmcheck.yaml").resolve()
+    with pytest.raises(UsageError) as caught:
+        _project_path(None)
+    assert caught.value.exit_code == 2
+    assert f"no ssmcheck.yaml in {tmp_path}" in str(caught.value)
+    assert "ssmcheck init" in str(caught.value) and "ssmcheck demo" in str(caught.value)
     (tmp_path / "ssmcheck.yaml").write_text("robot: panda\n")
     assert _project_path(None) == tmp_path / "ssmcheck.yaml"
     assert _project_path(Path("other.yaml")) == Path("other.yaml")

@@ -94,14 +94,14 @@ def test_python_m_gate_help():
 
 
 def test_github_job_always_publishes_reports():
-    """The summary and upload steps run `if: always()` and carry report.md, HTML and JUnit."""
+    """The upload step runs `if: always()` and carries report.md, HTML and JUnit (the job
+    summary is written by ssmcheck itself on GitHub, see tests/test_report_github.py)."""
     steps = yaml.safe_load((CLI / "github-actions.yml").read_text())["jobs"]["gate"]["steps"]
-    summary = next(s for s in steps if "GITHUB_STEP_SUMMARY" in s.get("run", ""))
-    assert summary["if"] == "always()" and "reports/report.md" in summary["run"]
     upload = next(s for s in steps if s.get("uses", "").startswith("actions/upload-artifact"))
     assert upload["if"] == "always()"
     assert "reports/report.html" in upload["with"]["path"]
     assert "reports/junit.xml" in upload["with"]["path"]
+    assert "reports/report.md" in upload["with"]["path"]
 
 
 def test_gitlab_job_publishes_junit_always():

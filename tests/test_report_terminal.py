@@ -46,7 +46,11 @@ def test_failing_run_shows_the_worst_violation_row():
     for part in ("1.25", "ssm", "panda_link4", "0.42 m/s", "0.3 m/s", "-0.12 m/s", "3"):
         assert part in row
     assert "4 violation(s) in total (all listed in the JSON report)." in text
-    assert "overall: FAIL  (2 scenario(s))" in text
+    # the FAIL summary line names the failing scenario and its failing checks (issue 12)
+    assert (
+        "overall: FAIL  (2 scenario(s): 1 PASS, 1 FAIL) · failing: "
+        "reel_fast_human [ssm 3, joint_velocity_limits 1]"
+    ) in text
     # the second, non-worst SSM violation (t = 1.2 s) is not in the summary
     assert "-0.05" not in text
 
@@ -66,7 +70,11 @@ def test_error_incomplete_and_zero_samples():
     assert "the task did not reach the end of the path" in text
     assert "NO SAMPLES" in text
     assert "path_orientation examined zero samples" in text
-    assert "overall: ERROR  (3 scenario(s))" in text
+    overall = " ".join(text.split("overall: ")[1].split())  # the line may wrap at 120 columns
+    assert overall.startswith("ERROR (3 scenario(s): 1 INCOMPLETE, 2 ERROR) · failing: ")
+    assert "reel_blocked [task_complete]" in overall
+    assert f"reel_broken [{ERROR_MESSAGE}" in overall
+    assert "reel_no_orientation [no samples: path_orientation]" in overall
     error_section = text.split("reel_broken")[1].split("reel_no_orientation")[0]
     assert "checks" not in error_section
 
@@ -96,3 +104,45 @@ def test_counted_but_unlisted_violations_are_reported():
     assert "6 violation(s) in total (4 listed in the JSON report)." in text
     row = next(line for line in text.splitlines() if line.startswith("FAIL  reel_many"))
     assert "6 violation(s)" in row
+
+
+def test_quiet_is_one_line_per_scenario_and_the_verdict():
+    """--quiet: exactly one line per scenario (verdict, name, failing checks, wall time) and
+    the overall line."""
+    from ssmcheck.report.terminal import print_quiet
+
+    console = Console(record=True, width=120)
+    print_quiet([pass_result(), fail_result()], console, {"reel_pass": 7.94, "reel_fast_human": 1})
+    lines = console.export_text().splitlines()
+    assert lines == [
+        "PASS  reel_pass (7.9 s)",
+        "FAIL  reel_fast_human: ssm 3, joint_velocity_limits 1 (1.0 s)",
+        "overall: FAIL  (2 scenario(s): 1 PASS, 1 FAIL) · failing: "
+        "reel_fast_human [ssm 3, joint_velocity_limits 1]",
+    ]
+
+
+def test_failing_detail_shows_only_the_scenarios_that_did_not_pass():
+    """detail="failing" (the default of check) prints the FAIL section, not the PASS one;
+    timings appear in the summary lines."""
+    console = Console(record=True, width=120)
+    results = [pass_result(), fail_result()]
+    print_summary(results, console, detail="failing", timings={"reel_pass": 3.25})
+    text = console.export_text()
+    assert "== reel_fast_human  FAIL" in text and "== reel_pass" not in text
+    assert "worst violation per check" in text
+    assert "ran in 3.2 s" in text or "ran in 3.3 s" in text
+
+
+def test_off_a_terminal_long_lines_do_not_wrap(tmp_path):
+    """make_console() off a terminal never wraps: a 300-character scenario name stays on the
+    line of its verdict."""
+    from ssmcheck.report.terminal import make_console, scenario_line
+
+    name = "x" * 300
+    with open(tmp_path / "log.txt", "w") as log:
+        console = make_console()
+        console.file = log  # not a terminal, like a CI log
+        assert not console.is_terminal
+        console.print(scenario_line(pass_result(name)))
+    assert (tmp_path / "log.txt").read_text() == f"PASS  {name}\n"

@@ -43,6 +43,7 @@ from __future__ import annotations
 
 import json
 import os
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass
@@ -111,13 +112,22 @@ def run_scenario(project: Project, scenario: Scenario, run_path: Path) -> Verifi
         return error_result(run_path, error, scenario.name)
 
 
+def _timed_scenario(
+    project: Project, scenario: Scenario, run_path: Path
+) -> tuple[VerificationResult, float]:
+    """:func:`run_scenario` and its wall time [s], measured where it runs (in the worker)."""
+    start = time.perf_counter()
+    result = run_scenario(project, scenario, run_path)
+    return result, time.perf_counter() - start
+
+
 def run_check(
     project: Project,
     *,
     jobs: int | None = None,
     out_dir: Path = Path("reports"),
     reports: Sequence[str] = (),
-    on_result: Callable[[VerificationResult, int, int], None] | None = None,
+    on_result: Callable[[VerificationResult, int, int, float], None] | None = None,
 ) -> list[VerificationResult]:
     """Simulate and verify every scenario of ``project``; write the runs and the reports.
 
@@ -126,7 +136,8 @@ def run_check(
         jobs: worker processes; default ``min(cores, scenarios)``. ``1`` runs in-process.
         out_dir: runs go to ``out_dir/runs/<scenario>.parquet``, reports to ``out_dir``.
         reports: extra ``FORMAT:PATH`` report specs besides the four default ones.
-        on_result: called as ``on_result(result, done, total)`` when a scenario finishes.
+        on_result: called as ``on_result(result, done, total, seconds)`` when a scenario
+            finishes; ``seconds`` is its wall time [s] (simulation + verification).
 
     Returns:
         One result per scenario, in the project's order.
@@ -153,22 +164,22 @@ def run_check(
     done = 0
     if jobs == 1 or len(scenarios) == 1:
         for i, (scenario, path) in enumerate(zip(scenarios, paths, strict=True)):
-            results[i] = run_scenario(project, scenario, path)
+            results[i], seconds = _timed_scenario(project, scenario, path)
             done += 1
             if on_result is not None:
-                on_result(results[i], done, len(scenarios))
+                on_result(results[i], done, len(scenarios), seconds)
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {
-                pool.submit(run_scenario, project, s, p): i
+                pool.submit(_timed_scenario, project, s, p): i
                 for i, (s, p) in enumerate(zip(scenarios, paths, strict=True))
             }
             for future in as_completed(futures):
                 i = futures[future]
-                results[i] = future.result()
+                results[i], seconds = future.result()
                 done += 1
                 if on_result is not None:
-                    on_result(results[i], done, len(scenarios))
+                    on_result(results[i], done, len(scenarios), seconds)
     final = [r for r in results if r is not None]
     write_reports(final, specs, title=f"ssmcheck compliance report: {project.path.name}")
     return final

@@ -1,31 +1,108 @@
-"""The ``ssmcheck`` command line: assembles the sub-commands and maps errors to exit codes.
+"""The ``ssmcheck`` command line: the declared commands, loaded on use, and the exit codes.
 
-Each command group lives in ``ssmcheck.commands.<group>`` and only parses options and calls
-one library function. Here, and only here, ssmcheck's exceptions become a one-line message on
-stderr and an exit code (SPEC §8); anything unexpected is an internal error (exit 3).
+Every command is declared in :data:`COMMANDS` (name → module of ``ssmcheck.commands`` and
+the one-line help shown by ``ssmcheck --help``). A command's module is imported only when that
+command runs or shows its own help, so ``ssmcheck --help``, ``--version``, ``init`` and a
+``check`` without a project file never import numpy, scipy, casadi or pinocchio; the
+modules themselves import the library inside their command functions. A module exposes
+``register(app)``, which adds its commands to a Typer app.
+
+Here, and only here, ssmcheck's exceptions become a one-line message on stderr and an exit
+code (see ``docs/reports.md``); anything unexpected is an internal error (exit 3).
 """
 
 from __future__ import annotations
 
 import sys
-from typing import Annotated
+from difflib import get_close_matches
+from typing import Annotated, Any
 
 import typer
+from typer.core import TyperGroup
 
-from ssmcheck import __version__
 from ssmcheck.errors import EXIT_INTERNAL, SsmcheckError
+
+COMMANDS: dict[str, tuple[str, str]] = {
+    "init": ("init", "Scaffold a cell repository (project file, trajectory, CI)."),
+    "check": ("check", "Simulate and verify every scenario of a project."),
+    "gate": ("check", "check, then compare execution times with the baseline."),
+    "demo": ("check", "Run the bundled example project (Panda reel insertion)."),
+    "simulate": ("simulate", "One closed-loop run against a recorded human."),
+    "verify": ("verify", "Independently verify a run file."),
+    "trajectory": ("trajectory", "Task trajectories (path + nominal timing)."),
+    "human": ("human", "Recorded human motion: inspect, convert."),
+    "robot": ("robot", "Inspect robot models: named robots or URDF files."),
+}
+"""Command name → (module in ``ssmcheck.commands``, one-line help for ``ssmcheck --help``)."""
+
+
+class _DeclaredCommands(TyperGroup):
+    """A command group that lists :data:`COMMANDS` without importing them.
+
+    ``ssmcheck --help`` shows the declared one-line helps; a command's module is imported
+    when the command is resolved to run (or to show its own ``--help``).
+    """
+
+    _listing = False
+
+    def list_commands(self, ctx: Any) -> list[str]:
+        return list(COMMANDS)
+
+    def get_command(self, ctx: Any, cmd_name: str) -> Any:
+        if cmd_name in self.commands:
+            return self.commands[cmd_name]
+        if cmd_name not in COMMANDS:
+            return None
+        if self._listing:  # the root help only needs the name and the line of help
+            return typer.core.TyperCommand(cmd_name, short_help=COMMANDS[cmd_name][1])
+        self.commands.update(load_commands(COMMANDS[cmd_name][0]))
+        return self.commands.get(cmd_name)
+
+    def format_help(self, ctx: Any, formatter: Any) -> None:
+        self._listing = True
+        try:
+            super().format_help(ctx, formatter)
+        finally:
+            self._listing = False
+
+    def resolve_command(self, ctx: Any, args: list[str]) -> Any:
+        try:
+            return super().resolve_command(ctx, args)
+        except typer.core._click.exceptions.UsageError as error:
+            matches = get_close_matches(args[0], list(COMMANDS)) if args else []
+            if matches and "Did you mean" not in error.message:
+                error.message = f"{error.message.rstrip('.')}. Did you mean '{matches[0]}'?"
+            raise
+
+
+def load_commands(module_name: str) -> dict[str, Any]:
+    """Import ``ssmcheck.commands.<module_name>`` and return its click commands by name."""
+    import importlib
+
+    module = importlib.import_module(f"ssmcheck.commands.{module_name}")
+    holder = typer.Typer(rich_markup_mode=None)
+    module.register(holder)
+    group = typer.main.get_group(holder)
+    return dict(group.commands)
+
 
 app = typer.Typer(
     name="ssmcheck",
+    cls=_DeclaredCommands,
     help="Plan with the ISO/TS 15066 NMPC of Pupa & Secchi and verify every sample.",
+    epilog="Start with `ssmcheck init mycell` or `ssmcheck demo`.",
     no_args_is_help=True,
     pretty_exceptions_enable=False,
+    rich_markup_mode=None,  # plain help: brackets such as [m] or [s] are printed as written
+    add_completion=False,
     context_settings={"help_option_names": ["-h", "--help"]},
 )
 
 
 def _version_callback(value: bool) -> None:
     if value:
+        from ssmcheck import __version__
+
         typer.echo(f"ssmcheck {__version__}")
         raise typer.Exit()
 
@@ -38,23 +115,6 @@ def _root(
     ] = False,
 ) -> None:
     """Offline NMPC planner and ISO/TS 15066 speed-and-separation verifier."""
-
-
-def _register() -> None:
-    """Attach every command group found in ``ssmcheck.commands``."""
-    import importlib
-    import pkgutil
-
-    import ssmcheck.commands as commands
-
-    for info in sorted(pkgutil.iter_modules(commands.__path__), key=lambda i: i.name):
-        module = importlib.import_module(f"ssmcheck.commands.{info.name}")
-        register = getattr(module, "register", None)
-        if register is not None:
-            register(app)
-
-
-_register()
 
 
 def _usage_line(error: Exception) -> str:
@@ -82,7 +142,7 @@ def main() -> None:
     warnings.formatwarning = _one_line_warning
     try:
         # Without standalone mode, click returns (not raises) the code of typer.Exit.
-        code = app(standalone_mode=False)
+        code = app(prog_name="ssmcheck", standalone_mode=False)
     except SsmcheckError as error:
         typer.echo(f"error: {error}", err=True)
         sys.exit(error.exit_code)

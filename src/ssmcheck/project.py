@@ -163,8 +163,10 @@ def load_joint_limits(path: Path) -> dict[str, JointLimit]:
 
 
 def bundled_project_path() -> Path:
-    """The bundled default project (Panda reel insertion against the bundled human traces)."""
-    return Path(__file__).resolve().parents[2] / PROJECT_FILE
+    """The bundled example project (Panda reel insertion against the bundled human traces)."""
+    from ssmcheck.resources import example_root
+
+    return example_root() / PROJECT_FILE
 
 
 def load_project(path: str | Path) -> Project:

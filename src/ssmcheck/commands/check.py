@@ -1,8 +1,8 @@
-"""``ssmcheck check`` and ``ssmcheck gate``: the scenario matrix of a project, for CI.
+"""``ssmcheck check``, ``gate`` and ``demo``: the scenario matrix of a project, for CI.
 
-Exit codes (SPEC §8): 0 every scenario PASS (and, for ``gate``, no execution-time regression),
-1 a FAIL, INCOMPLETE or regression, 2 a usage or input error (project file, missing baseline)
-or an ERROR scenario, 3 internal or solver error.
+Exit codes (``docs/reports.md``): 0 every scenario PASS (and, for ``gate``, no execution-time
+regression), 1 a FAIL, INCOMPLETE or regression, 2 a usage or input error (no or a bad project
+file, missing baseline) or an ERROR scenario, 3 internal or solver error.
 """
 
 from __future__ import annotations
@@ -12,10 +12,15 @@ from typing import Annotated
 
 import typer
 
-_PROJECT_HELP = (
-    "Project file (default: ./ssmcheck.yaml if present, else the bundled Panda reel insertion)."
-)
-ProjectArg = Annotated[Path | None, typer.Argument(help=_PROJECT_HELP, show_default=False)]
+from ssmcheck.resources import PROJECT_FILE
+
+ProjectArg = Annotated[
+    Path | None,
+    typer.Argument(
+        help=f"Project file (default: ./{PROJECT_FILE}; none there is an error).",
+        show_default=False,
+    ),
+]
 Jobs = Annotated[
     int | None,
     typer.Option("--jobs", "-j", help="Parallel scenarios (default: min(cores, scenarios))."),
@@ -29,46 +34,64 @@ Reports = Annotated[
         help="An extra report (json, markdown, junit, html); repeatable.",
     ),
 ]
+Quiet = Annotated[
+    bool, typer.Option("--quiet", "-q", help="One line per scenario and the verdict.")
+]
+Verbose = Annotated[
+    bool,
+    typer.Option("--verbose", "-v", help="Checks and worst violations of every scenario."),
+]
+Json = Annotated[
+    bool, typer.Option("--json", help="Print the JSON report on stdout (progress on stderr).")
+]
 
 
 def register(app: typer.Typer) -> None:
-    """Attach the top-level ``check`` and ``gate`` commands to the main app."""
+    """Attach the top-level ``check``, ``gate`` and ``demo`` commands to the main app."""
     app.command("check")(check)
     app.command("gate")(gate)
+    app.command("demo")(demo)
 
 
 def _project_path(project: Path | None) -> Path:
-    from ssmcheck.project import PROJECT_FILE, bundled_project_path
+    """The project file to run: the argument, else ``./ssmcheck.yaml``, else a usage error."""
+    from ssmcheck.errors import UsageError
 
     if project is not None:
         return project
     local = Path.cwd() / PROJECT_FILE
-    return local if local.is_file() else bundled_project_path()
+    if local.is_file():
+        return local
+    raise UsageError(
+        f"no {PROJECT_FILE} in {Path.cwd()}",
+        field="PROJECT",
+        fix="run in the cell repository, pass the project file "
+        f"(ssmcheck check path/{PROJECT_FILE}), create one with `ssmcheck init`, "
+        "or try the bundled example with `ssmcheck demo`",
+    )
 
 
-def _run(project: Path | None, jobs: int | None, out: Path, reports: list[str] | None):
-    from rich.console import Console
-
+def _run(loaded, jobs, out, reports, mode):
     from ssmcheck.check import run_check
-    from ssmcheck.project import load_project
-    from ssmcheck.report import print_summary, scenario_verdict
+    from ssmcheck.report.progress import CheckOutput
 
-    loaded = load_project(_project_path(project))
-    err = Console(stderr=True)
-    err.print(
-        f"[bold]ssmcheck[/] {loaded.path}: {len(loaded.scenarios)} scenario(s) -> {out}",
-        highlight=False,
-    )
-
-    def on_result(result, done: int, total: int) -> None:
-        verdict = scenario_verdict(result).verdict.value
-        err.print(f"  [{done}/{total}] {result.scenario}: {verdict}", highlight=False)
-
+    output = CheckOutput(mode, project=loaded)
+    output.start(out)
     results = run_check(
-        loaded, jobs=jobs, out_dir=out, reports=list(reports or []), on_result=on_result
+        loaded, jobs=jobs, out_dir=out, reports=list(reports or []), on_result=output.progress
     )
-    print_summary(results, Console())
-    return loaded, results
+    output.finish(results, Path(out) / "report.md")
+    return results
+
+
+def _mode(quiet: bool, verbose: bool, as_json: bool) -> str:
+    from ssmcheck.errors import UsageError
+
+    if sum((quiet, verbose, as_json)) > 1:
+        raise UsageError(
+            "--quiet, --verbose and --json exclude each other", field="--quiet", fix="pick one"
+        )
+    return "quiet" if quiet else "verbose" if verbose else "json" if as_json else "normal"
 
 
 def check(
@@ -76,12 +99,55 @@ def check(
     jobs: Jobs = None,
     out: Out = Path("reports"),
     report: Reports = None,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
+    as_json: Json = False,
 ) -> None:
-    """Simulate and verify every scenario of a project; write reports under --out."""
+    """Simulate and verify every scenario of a project; write the reports.
+
+    Writes runs/<scenario>.parquet, report.json, report.md, junit.xml and report.html
+    under --out, whatever the verdict. On GitHub Actions it also writes ::error annotations
+    and appends the Markdown report to the job summary.
+
+    \b
+    Example:
+      ssmcheck check ssmcheck.yaml --out reports --jobs 2
+    """
+    mode = _mode(quiet, verbose, as_json)
+    path = _project_path(project)  # before the library is imported: a wrong folder fails fast
+
+    from ssmcheck.project import load_project
     from ssmcheck.report import exit_code_for
 
-    _, results = _run(project, jobs, out, report)
+    results = _run(load_project(path), jobs, out, report, mode)
     # SystemExit, not typer.Exit: under standalone_mode=False typer.Exit would lose the code.
+    raise SystemExit(exit_code_for(results))
+
+
+def demo(
+    jobs: Jobs = None,
+    out: Annotated[
+        Path, typer.Option("--out", help="Folder for the demo's runs and reports.")
+    ] = Path("ssmcheck-demo"),
+    quiet: Quiet = False,
+    verbose: Verbose = False,
+    as_json: Json = False,
+) -> None:
+    """Run the bundled example project (Panda reel insertion).
+
+    The example is the project ssmcheck ships with (its ssmcheck.yaml, trajectories and
+    recorded humans); reports go to --out. Start your own with `ssmcheck init`.
+
+    \b
+    Example:
+      ssmcheck demo --out /tmp/ssmcheck-demo
+    """
+    from ssmcheck.project import load_project
+    from ssmcheck.report import exit_code_for
+    from ssmcheck.resources import example_root
+
+    mode = _mode(quiet, verbose, as_json)
+    results = _run(load_project(example_root() / PROJECT_FILE), jobs, out, None, mode)
     raise SystemExit(exit_code_for(results))
 
 
@@ -107,8 +173,23 @@ def gate(
     jobs: Jobs = None,
     out: Out = Path("reports"),
     report: Reports = None,
+    quiet: Quiet = False,
+    verbose: Verbose = False,
+    as_json: Json = False,
 ) -> None:
-    """`check`, then compare execution times with the committed baseline."""
+    """check, then compare execution times with the committed baseline.
+
+    Fails (exit 1) on a non-PASS scenario or an execution time more than --max-regression
+    above the baseline; writes gate.md under --out.
+
+    \b
+    Examples:
+      ssmcheck gate ssmcheck.yaml --out reports
+      ssmcheck gate --update-baseline      # after an intended change; commit the baseline
+    """
+    mode = _mode(quiet, verbose, as_json)
+    path = _project_path(project)  # before the library is imported: a wrong folder fails fast
+
     from ssmcheck.check import (
         read_baseline,
         render_gate_markdown,
@@ -116,14 +197,15 @@ def gate(
         validate_max_regression,
     )
     from ssmcheck.project import load_project
+    from ssmcheck.report.github import append_step_summary
 
-    loaded = load_project(_project_path(project))
+    loaded = load_project(path)
     threshold = loaded.max_regression if max_regression is None else max_regression
     validate_max_regression(threshold)
     baseline_path = baseline or loaded.folder / "reports" / "baseline.json"
     if not update_baseline:
         read_baseline(baseline_path)  # a missing baseline is an error before any simulation
-    _, results = _run(loaded.path, jobs, out, report)
+    results = _run(loaded, jobs, out, report, mode)
     outcome = run_gate(
         results,
         baseline_path,
@@ -136,5 +218,7 @@ def gate(
     from ssmcheck.io.atomic import write_atomic
 
     write_atomic(gate_md, markdown, field="--out", mkdir=True)
-    typer.echo(markdown, nl=False)
+    append_step_summary(markdown)
+    if mode != "json":
+        typer.echo(markdown, nl=False)
     raise SystemExit(outcome.exit_code)

@@ -156,7 +156,12 @@ def inspect(
         float, typer.Option("--max-bridge", help="Longest gap bridged conservatively [s].")
     ] = GapPolicy.max_bridge,
 ) -> None:
-    """Format, rate, duration, segments, gaps and extent of a human trace."""
+    """Format, rate, duration, segments, gaps and extent of a human trace.
+
+    \b
+    Example:
+      ssmcheck human inspect human_traces/handover_0.csv --json
+    """
     summary = inspect_human_file(
         file,
         skeleton=skeleton,
@@ -180,7 +185,12 @@ def convert(
     translation: TranslationOpt = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output.")] = False,
 ) -> None:
-    """Write a human trace as canonical CSV (the input is never modified)."""
+    """Write a human trace as canonical CSV (the input is never modified).
+
+    \b
+    Example:
+      ssmcheck human convert human_traces/raw/HumanRobotHandover_0.csv human_traces/handover.csv
+    """
     trace = convert_human_trace(
         src,
         dst,

@@ -97,7 +97,12 @@ def inspect(
     ] = None,
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead.")] = False,
 ) -> None:
-    """Show joints with limits, the task frame and the link capsules of a robot."""
+    """Show joints with limits, the task frame and the link capsules of a robot.
+
+    \b
+    Example:
+      ssmcheck robot inspect panda --json
+    """
     from ssmcheck.robot.model import load_robot
 
     model = load_robot(robot, task_frame=frame, capsules=capsules if capsules else "fit")
@@ -148,7 +153,12 @@ def inspect(
 def list_robots(
     json_output: Annotated[bool, typer.Option("--json", help="Print JSON instead.")] = False,
 ) -> None:
-    """List the robots available by name (offline, from example-robot-data)."""
+    """List the robots available by name (offline, from example-robot-data).
+
+    \b
+    Example:
+      ssmcheck robot list
+    """
     from ssmcheck.errors import RobotModelError
     from ssmcheck.robot.catalog import NAMED_ROBOTS, share_directory
 

@@ -37,7 +37,13 @@ def simulate_command(
     ] = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output.")] = False,
 ) -> None:
-    """Run the NMPC (or the baseline) closed loop against recorded human motion."""
+    """Run the NMPC (or the baseline) closed loop against recorded human motion.
+
+    \b
+    Example:
+      ssmcheck simulate --robot panda --trajectory trajectories/reel_insertion_panda.yaml
+        --human human_traces/elbow_hinder.csv -o runs/elbow.parquet
+    """
     import dataclasses
 
     from ssmcheck.cell import load_cell

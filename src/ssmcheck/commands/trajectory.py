@@ -43,7 +43,12 @@ def inspect(
     ] = None,
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON for machines.")] = False,
 ) -> None:
-    """Path length, nominal duration, waypoints, task kind, frame and start configuration."""
+    """Path length, nominal duration, waypoints, task kind, frame and start configuration.
+
+    \b
+    Example:
+      ssmcheck trajectory inspect trajectories/reel_insertion_panda.yaml --robot panda
+    """
     summary = inspect_trajectory(file, robot=robot)
     if as_json:
         typer.echo(json.dumps(summary, indent=2))

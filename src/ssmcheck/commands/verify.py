@@ -40,7 +40,12 @@ def verify(
         bool, typer.Option("--json", help="Print the JSON report on stdout instead of tables.")
     ] = False,
 ) -> None:
-    """Independently verify a run: eq. (6) on every capsule pair, path, limits, log."""
+    """Independently verify a run: eq. (6) on every capsule pair, path, limits, log.
+
+    \b
+    Example:
+      ssmcheck verify runs/elbow.parquet --report html:reports/elbow.html
+    """
     from rich.console import Console
 
     from ssmcheck.errors import SsmcheckError

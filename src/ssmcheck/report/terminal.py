@@ -3,22 +3,32 @@
 Human text, not a contract: scripts should read the JSON report. Colour follows rich, which
 drops it when not on a terminal and honours ``NO_COLOR``. Every string is printed as plain
 :class:`rich.text.Text`, never as markup, so ``[m]`` in a label or a bracket in a file name
-shows as written.
+shows as written. Off a terminal (a CI log, a pipe) :func:`make_console` never wraps a line
+and section rules become plain headings.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
 from ssmcheck.report.digest import fmt, total_violations, worst_violations
-from ssmcheck.report.overall import overall_verdict, scenario_verdict
+from ssmcheck.report.overall import SEVERITY, overall_verdict, scenario_verdict
 from ssmcheck.verify.result import Verdict, VerificationResult
 
-__all__ = ["VERDICT_STYLE", "print_summary"]
+__all__ = [
+    "VERDICT_STYLE",
+    "failure_summary",
+    "make_console",
+    "print_quiet",
+    "print_summary",
+    "scenario_line",
+]
+
+_UNWRAPPED_WIDTH = 1000  # [characters] off a terminal: wide enough that no line wraps
 
 VERDICT_STYLE: dict[Verdict, str] = {
     Verdict.PASS: "bold green",
@@ -30,6 +40,86 @@ VERDICT_STYLE: dict[Verdict, str] = {
 
 def _verdict_text(v: Verdict) -> Text:
     return Text(v.value, style=VERDICT_STYLE[v])
+
+
+def make_console(*, stderr: bool = False) -> Console:
+    """A console for stdout (or stderr) that, off a terminal, never wraps or pads lines."""
+    console = Console(stderr=stderr)
+    if console.is_terminal:
+        return console
+    return Console(stderr=stderr, width=_UNWRAPPED_WIDTH, soft_wrap=True)
+
+
+def _heading(console: Console, text: Text) -> None:
+    """A section rule on a terminal, a plain line elsewhere (a 1000-column rule helps nobody)."""
+    if console.is_terminal:
+        console.rule(text, align="left")
+    else:
+        console.print(Text.assemble("== ", text))
+
+
+def failure_summary(r: VerificationResult) -> str:
+    """What made a scenario not PASS, in a few words: failing checks with their counts.
+
+    Empty for a PASS. ``ssm 12, path_position 3`` for a FAIL; ``task_complete`` for an
+    INCOMPLETE; the first message for an ERROR; ``no samples: CHECK`` for an empty check.
+    """
+    reported = scenario_verdict(r)
+    if reported.verdict is Verdict.PASS:
+        return ""
+    parts = [f"{w.check.name} {max(w.check.violations, 1)}" for w in worst_violations(r)]
+    parts += [f"no samples: {c.name}" for c in r.checks if c.samples_checked <= 0]
+    if reported.verdict is Verdict.INCOMPLETE:
+        parts.append("task_complete")
+    if reported.verdict is Verdict.ERROR and not parts:
+        parts.append(next((m for m in (*r.messages, reported.reason) if m), "not verified"))
+    return ", ".join(parts)
+
+
+def _seconds(timings: Mapping[str, float] | None, scenario: str) -> str:
+    value = (timings or {}).get(scenario)
+    return "" if value is None else f" ({value:.1f} s)"
+
+
+def scenario_line(r: VerificationResult, timings: Mapping[str, float] | None = None) -> Text:
+    """``FAIL  name: ssm 12, path_position 3 (8.1 s)``: one scenario on one line."""
+    verdict = scenario_verdict(r).verdict
+    text = Text.assemble(_verdict_text(verdict), "  ", (r.scenario, "bold"))
+    why = failure_summary(r)
+    if why:
+        text.append(f": {why}")
+    text.append(_seconds(timings, r.scenario))
+    return text
+
+
+def _overall_line(results: Sequence[VerificationResult]) -> Text:
+    """``overall: FAIL  (4 scenario(s): 3 PASS, 1 FAIL) · failing: name [ssm 12]``."""
+    overall = overall_verdict(results)
+    if not results:
+        return Text.assemble("overall: ", _verdict_text(overall), "  (no scenario verified)")
+    counts: dict[Verdict, int] = {}
+    for r in results:
+        verdict = scenario_verdict(r).verdict
+        counts[verdict] = counts.get(verdict, 0) + 1
+    ranked = sorted(counts.items(), key=lambda kv: SEVERITY[kv[0]])
+    tally = ", ".join(f"{n} {v.value}" for v, n in ranked)
+    text = Text.assemble("overall: ", _verdict_text(overall), f"  ({len(results)} scenario(s)")
+    text.append(f": {tally})" if len(counts) > 1 else ")")
+    failing = [f"{r.scenario} [{failure_summary(r)}]" for r in results if failure_summary(r)]
+    if failing:
+        text.append(" · failing: " + "; ".join(failing))
+    return text
+
+
+def print_quiet(
+    results: Sequence[VerificationResult],
+    console: Console,
+    timings: Mapping[str, float] | None = None,
+) -> None:
+    """One line per scenario, then the overall verdict (``check --quiet``)."""
+    for r in results:
+        console.print(scenario_line(r, timings))
+    console.print(_overall_line(results))
 
 
 def _table(title: str | None, columns: Sequence[tuple[str, bool]], **kwargs: object) -> Table:
@@ -127,13 +217,18 @@ def _figures_lines(r: VerificationResult) -> list[str]:
     ]
 
 
-def _overview_lines(results: Sequence[VerificationResult]) -> list[Text]:
+def _overview_lines(
+    results: Sequence[VerificationResult], timings: Mapping[str, float] | None
+) -> list[Text]:
     """One line per scenario (lines wrap at words, so long scenario names stay readable)."""
     lines = []
     for r in results:
         s = r.summary
         text = Text.assemble(_verdict_text(scenario_verdict(r).verdict), "  ", (r.scenario, "bold"))
         text.append(f"  {total_violations(r)} violation(s)")
+        why = failure_summary(r)
+        if why:
+            text.append(f" [{why}]")
         if s is not None:
             text.append(
                 f" · min sep. {fmt(s.min_separation)} m"
@@ -141,23 +236,37 @@ def _overview_lines(results: Sequence[VerificationResult]) -> list[Text]:
                 f" · path err. {fmt(s.worst_path_error, scale=1e3)} mm"
                 f" · time {fmt(s.execution_time)} s / nominal {fmt(s.nominal_duration)} s"
             )
+        seconds = (timings or {}).get(r.scenario)
+        if seconds is not None:
+            text.append(f" · ran in {seconds:.1f} s")
         lines.append(text)
     return lines
 
 
-def print_summary(results: Sequence[VerificationResult], console: Console) -> None:
+def print_summary(
+    results: Sequence[VerificationResult],
+    console: Console,
+    *,
+    detail: str = "all",
+    timings: Mapping[str, float] | None = None,
+) -> None:
     """Print the summary of an invocation: one section per scenario, then the overall verdict.
 
     Args:
         results: One verified run per scenario.
         console: Where to print (``Console(stderr=True)`` keeps stdout for ``--json``).
+        detail: ``all`` (a section per scenario), ``failing`` (sections of the scenarios that
+            did not PASS only) or ``none``.
+        timings: Wall time per scenario [s] (simulation + verification), shown when given.
     """
     for r in results:
         reported = scenario_verdict(r)
+        if detail == "none" or (detail == "failing" and reported.verdict is Verdict.PASS):
+            continue
         head = Text.assemble(
             (r.scenario, "bold"), "  ", _verdict_text(reported.verdict), f"  ({r.controller})"
         )
-        console.rule(head, align="left")
+        _heading(console, head)
         console.print(Text(f"run: {r.run_path}"))
         for message in (*r.messages, reported.reason):
             if message:
@@ -175,14 +284,7 @@ def print_summary(results: Sequence[VerificationResult], console: Console) -> No
             where = "all listed" if listed == total else f"{listed} listed"
             console.print(Text(f"{total} violation(s) in total ({where} in the JSON report)."))
     if results:
-        console.rule(Text("summary"), align="left")
-        for line in _overview_lines(results):
+        _heading(console, Text("summary"))
+        for line in _overview_lines(results, timings):
             console.print(line)
-    overall = overall_verdict(results)
-    console.print(
-        Text.assemble(
-            "overall: ",
-            _verdict_text(overall),
-            f"  ({len(results)} scenario(s))" if results else "  (no scenario verified)",
-        )
-    )
+    console.print(_overall_line(results))

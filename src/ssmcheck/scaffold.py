@@ -110,4 +110,3 @@ def scaffold_cell(folder: Path, ci: str = "github", overwrite: bool = False) -> 
     from ssmcheck.io.atomic import write_atomic
 
     return [write_atomic(folder / f.relative, f.content, field="DIR", mkdir=True) for f in plan]
-

@@ -20,6 +20,7 @@ from ssmcheck.verify.result import (
 
 UNITS = {
     "ssm": "m/s",
+    "ssm_between_samples": "m/s",
     "human_unknown_stopped": "rad/s",
     "path_position": "m",
     "path_orientation": "rad",

@@ -61,7 +61,7 @@ def test_all_formats_written_for_failing_results(tmp_path):
     assert paths == list(specs.values())
     assert json.loads(specs["json"].read_text())["overall_verdict"] == "FAIL"
     assert specs["md"].read_text().startswith("## T: ❌ FAIL")
-    assert len(ET.parse(specs["junit"]).getroot().findall("testsuite/testcase")) == 18
+    assert len(ET.parse(specs["junit"]).getroot().findall("testsuite/testcase")) == 20
     assert specs["html"].read_text().startswith("<!DOCTYPE html>")
     leftovers = [p.name for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]
     assert leftovers == []

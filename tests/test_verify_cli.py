@@ -96,7 +96,8 @@ def test_json_output(runs, monkeypatch, capsys):
     data = json.loads(out)
     assert code == 1 and data["overall_verdict"] == "FAIL" and data["exit_code"] == 1
     scenario = data["scenarios"][0]
-    assert scenario["violations"] and scenario["violations"][0]["check"] == "ssm"
+    checks = {v["check"] for v in scenario["violations"]}
+    assert checks == {"ssm", "ssm_between_samples"}
 
 
 def test_reports_written_even_on_fail_and_on_error(runs, monkeypatch, capsys):

@@ -61,13 +61,17 @@ def outcome(result: VerificationResult, name: str):
 
 
 def test_clean_run_passes(clean, clean_result):
-    """The clean run is PASS: every applicable check examined every sample, no violation,
-    no message; path_orientation is absent for this position task."""
+    """The clean run is PASS: every applicable check examined every sample (the continuous
+    check every one of the K - 1 periods: the last row holds no command), no violation, no
+    message; path_orientation is absent for this position task."""
     r = clean_result
     assert r.verdict is Verdict.PASS, r.violations[:3]
     K = len(clean.table)
     assert [c.name for c in r.checks] == [c for c in CHECKS if c != "path_orientation"]
-    assert all(c.samples_checked == K and c.violations == 0 for c in r.checks)
+    assert all(c.violations == 0 for c in r.checks)
+    assert all(
+        c.samples_checked == (K - 1 if c.name == "ssm_between_samples" else K) for c in r.checks
+    )
     assert r.violations == () and r.messages == ()
     assert r.summary.samples == K
     assert r.summary.execution_time == pytest.approx(0.30 / SPEED, abs=DT)
@@ -110,7 +114,7 @@ def test_speed_up_near_the_person_is_caught(folder):
     assert calm.summary.min_separation < 0.2  # the person is close, the bound is active
     r = verify_run(build_run(folder, human=ELBOW, nullspace=_burst, name="burst.parquet").path)
     assert r.verdict is Verdict.FAIL
-    assert failed(r) == {"ssm"}
+    assert failed(r) == {"ssm", "ssm_between_samples"}  # violated at samples, so in periods
     times = [v.t for v in r.violations]
     assert BURST[0] - 1e-9 <= min(times) and max(times) < BURST[1] + DT
     assert {v.link for v in r.violations} <= {"panda_link3", "panda_link4", "panda_link5"}
@@ -124,7 +128,7 @@ def test_person_in_the_way_is_caught(folder):
     """A person standing where the EE goes: the approaching hand violates ssm near the end
     (v_max = 0 at contact distance while the EE still moves at 0.05 m/s)."""
     r = verify_run(build_run(folder, human=FRONT, name="front.parquet").path)
-    assert failed(r) == {"ssm"}
+    assert failed(r) == {"ssm", "ssm_between_samples"}
     assert r.summary.min_separation < 0.05
     late = [v for v in r.violations if v.link in ("panda_leftfinger", "panda_rightfinger")]
     assert late and min(v.t for v in late) > 3.0
@@ -237,7 +241,8 @@ def test_nan_is_caught(folder, clean):
 # Long gap: blank rows for t in [2.0, 2.5] s, so the person is last seen at 1.99 s and again
 # at 2.51 s (0.52 s > max_bridge 0.1 s). Grace = sensor_latency 0.02 s + dt 0.01 s, so the
 # reach-region window is 1.99 + 0.1 + 0.03 = 2.12 s (samples 2.00 .. 2.12, 13 of them) and
-# the human is unknown at the 38 samples 2.13 .. 2.50 s.
+# the human is unknown at the 38 samples 2.13 .. 2.50 s, and from just after 2.12 s: the command
+# held from 2.12 s must already be a stop (a causal controller learns at 2.11 s + one period).
 GAP = (2.0, 2.5)  # [s]
 WINDOW_END, UNKNOWN_END = 2.12, 2.50  # [s]
 FAR = Human(p0=(0.55, -1.4, 0.0), p1=(0.55, -1.4, 1.4), gap=GAP)  # reach region never binds
@@ -245,37 +250,41 @@ FAR = Human(p0=(0.55, -1.4, 0.0), p1=(0.55, -1.4, 1.4), gap=GAP)  # reach region
 
 def test_long_tracking_gap_needs_a_stopped_robot(folder):
     """The person at FAR is untracked for 0.52 s while the robot keeps moving:
-    human_unknown_stopped fails at exactly the 38 samples 2.13 .. 2.50 s (after the grace
-    window), nothing else fails; the messages give 0.13 s of reach region and 0.38 s unknown."""
+    human_unknown_stopped fails at exactly the 39 samples 2.12 .. 2.50 s (the period held from
+    2.12 s reaches past the grace window), nothing else fails; the messages give 0.13 s of
+    reach region and 0.38 s unknown."""
     r = verify_run(build_run(folder, human=FAR, name="gap_moving.parquet").path)
     assert failed(r) == {"human_unknown_stopped"}
     times = np.array([v.t for v in r.violations])
-    assert_allclose(times, np.round(np.arange(213, 251) * DT, 12), atol=1e-9)
+    assert_allclose(times, np.round(np.arange(212, 251) * DT, 12), atol=1e-9)
+    assert "human unknown from t = 2.12 s, inside the period" in r.violations[0].detail
     assert any("for 0.13 s" in m and "v_h_max = 2 m/s" in m for m in r.messages)
     assert any("human unknown" in m and "0.38 s" in m for m in r.messages)
 
 
 def test_long_gap_moving_through_the_grace_window_then_stopping(folder):
-    """A causal controller's timing: moving until 2.12 s (max_bridge + latency + dt after the
-    last observation), stopped (u = 0, alpha = 0) at 2.13 .. 2.50 s: PASS, 0.38 s stopped.
-    Stopping one period later (moving at 2.13 s): FAIL with one human_unknown_stopped
-    violation, at 2.13 s."""
-    ok = verify_run(build_run(folder, human=FAR, stop=(2.125, 2.505), name="gap_ok.parquet").path)
+    """A causal controller's timing (:meth:`HumanTrace.measure`): it sees at 2.12 s that the
+    person has been unseen for more than max_bridge + latency, and stops there; moving until
+    2.11 s, stopped (u = 0, alpha = 0) at 2.12 .. 2.50 s: PASS, 0.39 s stopped. Stopping one
+    period later (moving at 2.12 s, so over the period in which the human becomes unknown):
+    FAIL with one human_unknown_stopped violation, at 2.12 s."""
+    ok = verify_run(build_run(folder, human=FAR, stop=(2.115, 2.505), name="gap_ok.parquet").path)
     assert ok.verdict is Verdict.PASS, ok.violations[:3]
-    assert ok.summary.time_stopped == pytest.approx(0.38, abs=1e-9)
+    assert ok.summary.time_stopped == pytest.approx(0.39, abs=1e-9)
     late = verify_run(
-        build_run(folder, human=FAR, stop=(2.135, 2.505), name="gap_late.parquet").path
+        build_run(folder, human=FAR, stop=(2.125, 2.505), name="gap_late.parquet").path
     )
     assert failed(late) == {"human_unknown_stopped"}
-    assert [v.t for v in late.violations] == [pytest.approx(2.13, abs=1e-9)]
+    assert [v.t for v in late.violations] == [pytest.approx(2.12, abs=1e-9)]
 
 
 def test_grace_follows_the_runs_sensor_latency(folder):
-    """The grace is sensor_latency + dt of the run: the run that moves until 2.13 s fails with
+    """The grace is sensor_latency + dt of the run: the run that moves until 2.12 s fails with
     a 0.02 s latency but passes when the run's cell says 0.03 s (window up to 2.13 s)."""
     from ssmcheck.cell import CellSettings
 
-    run = build_run(folder, human=FAR, stop=(2.135, 2.505), name="gap_latency.parquet")
+    run = build_run(folder, human=FAR, stop=(2.125, 2.505), name="gap_latency.parquet")
+    assert failed(verify_run(run.path)) == {"human_unknown_stopped"}
     cell = CellSettings(control_period=DT, sensor_latency=0.03).model_dump(mode="json")
     r = verify_run(run.write(cell=cell))
     assert r.verdict is Verdict.PASS, r.violations[:3]
@@ -283,17 +292,17 @@ def test_grace_follows_the_runs_sensor_latency(folder):
 
 def test_grace_window_checks_the_reach_region_at_v_h_max(folder):
     """The standing person 0.9 m beside the path (the clean run passes with it), lost at
-    2.00 .. 2.50 s, the robot stopping causally (from 2.13 s). Inside the grace window eq. (6)
+    2.00 .. 2.50 s, the robot stopping causally (from 2.12 s). Inside the grace window eq. (6)
     is checked against the torso held at its 1.99 s position with radius
     0.2 + 2.0 (t - 1.99) m and v_h = v_h_max = 2 m/s: it fails ssm only, only in the window.
     At each violation the separation equals coal's distance to that grown capsule (1e-6 m)
     and the bound is eq. (6) by hand with v_h = 2 m/s; with the person's measured speed
     (0 m/s) the same robot speed would be allowed."""
-    run = build_run(folder, human=Human(gap=GAP), stop=(2.125, 2.505), name="gap_near.parquet")
+    run = build_run(folder, human=Human(gap=GAP), stop=(2.115, 2.505), name="gap_near.parquet")
     r = verify_run(run.path)
-    assert failed(r) == {"ssm"}
+    assert failed(r) == {"ssm", "ssm_between_samples"}
     ssm = [v for v in r.violations if v.check == "ssm"]
-    assert all(2.0 - 1e-9 <= v.t <= WINDOW_END + 1e-9 for v in ssm)
+    assert all(2.0 - 1e-9 <= v.t <= WINDOW_END + 1e-9 for v in r.violations)
     assert {v.human_segment for v in ssm} == {"torso"}
     assert all("v_h = 2 m/s" in v.detail for v in ssm)
     robot, human = panda(), Human()

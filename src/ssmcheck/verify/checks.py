@@ -66,6 +66,7 @@ class Finding:
         human: per violation, human segment ("" where it does not apply).
         detail: per violation, a short text (or a function of the violation's index, for
             checks with very many violations).
+        t: per violation, the instant it occurs [s] (between samples); None: at ``t[k]``.
     """
 
     name: str
@@ -78,6 +79,7 @@ class Finding:
     link: tuple[str, ...] = ()
     human: tuple[str, ...] = ()
     detail: tuple[str, ...] | Callable[[int], str] = ()
+    t: np.ndarray | None = None  # (V,) time of each violation [s], when not its sample's
 
 
 def _worst(margins: np.ndarray) -> float:
@@ -265,20 +267,28 @@ def joint_velocity_limits(
 
 
 def human_unknown_stopped(
-    u: np.ndarray, alpha: np.ndarray, known: np.ndarray, finite: np.ndarray
+    u: np.ndarray,
+    alpha: np.ndarray,
+    known: np.ndarray,
+    finite: np.ndarray,
+    onset: np.ndarray | None = None,
 ) -> Finding:
     """Where the human is unknown, the robot is stopped: ``max |u| <= STOP_TOL``, ``alpha = 0``.
 
-    Every finite sample is examined (the implication holds trivially where the human is
-    known); the margin is ``STOP_TOL - max |u_k|`` at the unknown samples.
+    At every instant: the command held over the period from sample ``k`` must be a stop when
+    the human is unknown at ``t_k`` or becomes unknown before ``t_{k+1}`` (``onset``). Every
+    finite sample is examined (the implication holds trivially where the human is known);
+    the margin is ``STOP_TOL - max |u_k|`` at the unknown samples.
 
     Args:
         u: (K, n) joint velocity commands [rad/s].
         alpha: (K,) path speed scaling [-].
         known: (K,) True where the human is known.
         finite: (K,) rows whose values are all finite.
+        onset: (K,) time [s] the human becomes unknown inside period ``k``, NaN if not.
     """
-    unknown = finite & ~known
+    inside = np.zeros(known.shape, bool) if onset is None else ~np.isnan(onset)
+    unknown = finite & (~known | inside)
     speed = np.max(np.abs(u), axis=1) if u.shape[1] else np.zeros(u.shape[0])
     idx = np.flatnonzero(unknown)
     bad = idx[(speed[idx] > STOP_TOL) | (alpha[idx] != 0.0)]
@@ -293,8 +303,12 @@ def human_unknown_stopped(
         link=("",) * bad.size,
         human=("",) * bad.size,
         detail=tuple(
-            f"human unknown (tracking gap or outside the recording); max |u| = "
-            f"{speed[k]:.3g} rad/s, alpha = {alpha[k]:.3g}"
+            (
+                f"human unknown from t = {onset[k]:.4g} s, inside the period held from this sample"
+                if known[k]
+                else "human unknown (tracking gap or outside the recording)"
+            )
+            + f"; max |u| = {speed[k]:.3g} rad/s, alpha = {alpha[k]:.3g}"
             for k in bad
         ),
     )

@@ -42,10 +42,19 @@ class RunKinematics:
     ee_rotation: np.ndarray
 
 
+SPOT_TOL = 1e-9  # [m], [m/s], [-]: batched kinematics vs pinocchio at the spot checks
+SPOT_CHECKS = 3  # samples re-evaluated with pinocchio itself (first, middle, last)
+
+
 def run_kinematics(
     model: pin.Model, task_frame_id: int, q: np.ndarray, u: np.ndarray, joint_ids: tuple[int, ...]
 ) -> RunKinematics:
-    """Evaluate pinocchio at every sample.
+    """Evaluate the kinematics at every sample.
+
+    Batched (:class:`~ssmcheck.verify.fk.BatchFk`) when the model has only revolute joints,
+    with :data:`SPOT_CHECKS` samples recomputed by ``pin.forwardKinematics`` and compared
+    (a disagreement beyond :data:`SPOT_TOL` is an internal error, ``RuntimeError``);
+    otherwise one ``pin.forwardKinematics`` per sample.
 
     Args:
         model: pinocchio model (base pose already applied: placements are in the cell frame).
@@ -57,6 +66,50 @@ def run_kinematics(
     Returns:
         The kinematics; rows with non-finite ``q`` or ``u`` are NaN.
     """
+    from ssmcheck.verify.fk import BatchFk, supports
+
+    if not supports(model):
+        return _pinocchio_kinematics(model, task_frame_id, q, u, joint_ids)
+    K = q.shape[0]
+    finite = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(u), axis=1)
+    rows = np.flatnonzero(finite)
+    frame = model.frames[task_frame_id]
+    parent = int(frame.parentJoint)
+    wanted = tuple(joint_ids) + (parent,)
+    fk = BatchFk.from_model(model)
+    o, R, v, w = fk.evaluate(q[rows], u[rows], wanted)
+    J = len(joint_ids)
+    out = {
+        "origin": np.full((K, J, 3), np.nan),
+        "rotation": np.full((K, J, 3, 3), np.nan),
+        "linear": np.full((K, J, 3), np.nan),
+        "angular": np.full((K, J, 3), np.nan),
+    }
+    for key, value in zip(out, (o, R, v, w), strict=True):
+        out[key][rows] = value[:, :J]
+    ee_position = np.full((K, 3), np.nan)
+    ee_rotation = np.full((K, 3, 3), np.nan)
+    M = frame.placement
+    ee_position[rows] = o[:, J] + R[:, J] @ np.asarray(M.translation)
+    ee_rotation[rows] = R[:, J] @ np.asarray(M.rotation)
+    kin = RunKinematics(tuple(joint_ids), ee_position=ee_position, ee_rotation=ee_rotation, **out)
+    if rows.size:
+        spots = np.unique(rows[[0, rows.size // 2, -1]])[:SPOT_CHECKS]
+        ref = _pinocchio_kinematics(model, task_frame_id, q[spots], u[spots], joint_ids)
+        for name in ("origin", "rotation", "linear", "angular", "ee_position", "ee_rotation"):
+            error = np.max(np.abs(getattr(kin, name)[spots] - getattr(ref, name)), initial=0.0)
+            if not error <= SPOT_TOL:
+                raise RuntimeError(
+                    f"internal cross-check: batched kinematics disagree with pinocchio on "
+                    f"{name} by {error:.3g} (tolerance {SPOT_TOL:g})"
+                )
+    return kin
+
+
+def _pinocchio_kinematics(
+    model: pin.Model, task_frame_id: int, q: np.ndarray, u: np.ndarray, joint_ids: tuple[int, ...]
+) -> RunKinematics:
+    """One ``pin.forwardKinematics`` per sample (the reference path)."""
     K = q.shape[0]
     J = len(joint_ids)
     origin = np.full((K, J, 3), np.nan)

@@ -23,7 +23,8 @@ class Verdict(StrEnum):
 # Check names (stable: they are JUnit test-case names and JSON keys).
 CHECKS: tuple[str, ...] = (
     "ssm",  # eq. (6) for every robot capsule x human capsule pair
-    "human_unknown_stopped",  # long tracking gap => robot stopped
+    "ssm_between_samples",  # eq. (6) at every instant of every period (zero-order hold)
+    "human_unknown_stopped",  # human unknown at any instant of a period => robot stopped
     "path_position",  # |x_des(s) - FK(q)| <= tol_p
     "path_orientation",  # angle(R_des(s)^T R(q)) <= tol_o (pose tasks)
     "path_curve_distance",  # distance of the EE to the path curve <= tol_p, independent of s

@@ -43,6 +43,12 @@ from ssmcheck.errors import RunFileError, SsmcheckError
 from ssmcheck.iso15066.ssm import SsmParameters
 from ssmcheck.sim.run_file import Run, read_run, required_columns
 from ssmcheck.verify import checks as C
+from ssmcheck.verify.between import (
+    MAX_DEPTH,
+    BetweenResult,
+    check_between_samples,
+    unknown_onsets,
+)
 from ssmcheck.verify.inputs import VerifierInputs, load_inputs
 from ssmcheck.verify.kinematics import RunKinematics, run_kinematics
 from ssmcheck.verify.result import (
@@ -232,6 +238,92 @@ def evaluate_pairs(
     )
 
 
+def _unknown_inside(inputs, t, known, finite, dt) -> np.ndarray:
+    """(K,) time [s] at which the human becomes unknown inside the period held from sample k
+    (known at ``t_k``), NaN where it does not."""
+    from ssmcheck.human.gaps import TIME_EPS
+
+    onsets = unknown_onsets(inputs.human, inputs.policy, inputs.gap_grace)
+    out = np.full(t.size, np.nan)
+    if not inputs.human.segments or t.size < 2:
+        return out
+    j = np.searchsorted(onsets, t - TIME_EPS, side="left")
+    has = j < onsets.size
+    first = onsets[np.minimum(j, onsets.size - 1)]
+    inside = has & (first < t + dt - TIME_EPS) & known & finite
+    inside[-1] = False  # the last row holds no command
+    out[inside] = first[inside]
+    return out
+
+
+def _between_finding(
+    inputs, robot, joint_ids, capsules, t, q, u, finite, human, onset, dt, segments
+) -> tuple[BetweenResult, C.Finding]:
+    """The continuous-time SSM check over every period with the robot moving and the human
+    known throughout."""
+    from ssmcheck.verify.fk import BatchFk, supports
+
+    K = t.size
+    known = np.asarray(human.known, bool)
+    moving = np.any(u != 0.0, axis=1) if u.shape[1] else np.zeros(K, bool)
+    ok = np.zeros(K, dtype=bool)
+    if K >= 2:
+        ok[:-1] = finite[:-1] & finite[1:] & known[:-1] & known[1:] & moving[:-1]
+    ok &= np.isnan(onset)
+    periods = np.flatnonzero(ok)
+    if not supports(robot.model):
+        raise RunFileError(
+            "the continuous-time check supports robots with revolute joints only",
+            file=inputs.run.source,
+            field="metadata.robot",
+        )
+    result = check_between_samples(
+        fk=BatchFk.from_model(robot.model),
+        joint_ids=joint_ids,
+        capsules=capsules,
+        human=inputs.human,
+        policy=inputs.policy,
+        grace=inputs.gap_grace,
+        params=inputs.params,
+        reach_params=reach_parameters(inputs.params, inputs.policy.v_h_max),
+        t=t,
+        q=q,
+        u=u,
+        periods=periods,
+        dt=dt,
+    )
+    tol_v = inputs.params.tol_v
+
+    def detail(x: int) -> str:
+        if not result.certified[x]:
+            return (
+                f"held command of the period from t = {t[result.k[x]]:.6g} s not certified: "
+                f"g = v_rh - v_max "
+                f"may reach {result.value[x] - result.bound[x] + tol_v:.4g} m/s"
+            )
+        return (
+            f"held command of the period from t = {t[result.k[x]]:.6g} s, worst at "
+            f"t = {result.t[x]:.6g} s: v_rh = {result.value[x]:.4g} m/s, "
+            f"v_max = {result.bound[x] - tol_v:.4g} m/s"
+        )
+
+    n = result.k.size
+    finding = C.Finding(
+        name="ssm_between_samples",
+        unit="m/s",
+        samples_checked=int(result.periods_checked),
+        worst_margin=result.worst_margin,
+        k=result.k,
+        value=result.value,
+        bound=result.bound,
+        link=tuple(capsules.labels[i] for i in result.robot),
+        human=tuple(segments[j] for j in result.human) if n else (),
+        detail=detail,
+        t=result.t,
+    )
+    return result, finding
+
+
 def _ssm_finding(
     ev: SsmEvaluation, labels: tuple[str, ...], segments: tuple[str, ...], tol_v: float
 ) -> C.Finding:
@@ -274,7 +366,7 @@ def _outcome(f: C.Finding, t: np.ndarray) -> tuple[CheckOutcome, list[Violation]
     listed = [
         Violation(
             check=f.name,
-            t=float(t[f.k[x]]),
+            t=float(t[f.k[x]] if f.t is None else f.t[x]),
             value=float(f.value[x]),
             bound=float(f.bound[x]),
             margin=float(margins[x]),
@@ -402,7 +494,12 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     )
     segments = tuple(inputs.human.segments)
     findings.append(_ssm_finding(ev, capsules.labels, segments, inputs.params.tol_v))
-    findings.append(C.human_unknown_stopped(u, alpha, np.asarray(human.known, bool), finite))
+    onset = _unknown_inside(inputs, t, np.asarray(human.known, bool), finite, dt)
+    findings.append(C.human_unknown_stopped(u, alpha, np.asarray(human.known, bool), finite, onset))
+    between, between_finding = _between_finding(
+        inputs, robot, joint_ids, capsules, t, q, u, finite, human, onset, dt, segments
+    )
+    findings.append(between_finding)
 
     findings += _motion_findings(inputs, t, s, s_eval, alpha, q, u, finite, nonfinite)
 
@@ -431,6 +528,11 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
             f"as the region reachable since its last observation (radius grown and approach "
             f"speed taken at v_h_max = {inputs.policy.v_h_max:g} m/s, for up to max_bridge + "
             f"sensor latency + dt = {inputs.policy.max_bridge + inputs.gap_grace:.3g} s)"
+        )
+    if between.uncertified:
+        messages.append(
+            f"ssm_between_samples: {between.uncertified} period(s) could not be certified "
+            f"within {2**MAX_DEPTH} sub-intervals (counted as violations)"
         )
     unknown_time = float(np.count_nonzero(~np.asarray(human.known, bool) & finite)) * dt
     if unknown_time > 0:

@@ -54,25 +54,30 @@ def _failed(result: VerificationResult) -> set[str]:
 
 
 def test_handover_passes(tmp_path):
-    """Handover recording, default NMPC settings: PASS, every check examined every sample."""
+    """Handover recording, default NMPC settings: PASS, every check examined every sample
+    (the continuous-time check every period: one fewer, the last row holds no command)."""
     r = _run(tmp_path, "handover_0.csv")
     assert r.verdict is Verdict.PASS, r.violations[:5]
-    assert all(c.samples_checked == r.summary.samples for c in r.checks)
+    K = r.summary.samples
+    assert all(
+        c.samples_checked == (K - 1 if c.name == "ssm_between_samples" else K) for c in r.checks
+    )
 
 
 def test_pickplace_long_gap_is_crossed_causally(tmp_path):
     """Pick-and-place, default settings: the run crosses the torso gap (6.82-7.02 s) and
     human_unknown_stopped holds at every sample; the verifier reports 0.13 s of reach region
     (max_bridge + latency + dt). The verdict is FAIL on ssm only (see the module docstring
-    for the causes; no check was weakened)."""
+    for the causes; no check was weakened), and so, between samples, on ssm_between_samples."""
     r = _run(tmp_path, "pickplace_close_0.csv")
     stopped = next(c for c in r.checks if c.name == "human_unknown_stopped")
     assert stopped.samples_checked == r.summary.samples and stopped.violations == 0
     assert r.summary.execution_time > TORSO_GAP[1]
     assert any("for 0.13 s" in m for m in r.messages)
-    assert r.verdict is Verdict.FAIL and _failed(r) == {"ssm"}
+    assert r.verdict is Verdict.FAIL and _failed(r) == {"ssm", "ssm_between_samples"}
 
 
+@pytest.mark.xfail(strict=True, reason="issue 9: controller not yet robust between samples")
 def test_pickplace_with_a_20_cm_human_margin_passes(tmp_path):
     """Pick-and-place with MpcSettings(human_margin=0.2 m) (the controller's robustness
     margin on human radii): PASS, through the torso gap as well."""

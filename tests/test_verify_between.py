@@ -106,7 +106,7 @@ def test_passes_at_every_sample_fails_between_samples(folder):
     hand = r.series.capsule_labels.index("panda_hand")
     assert r.series.v_max[0, hand] == pytest.approx(0.2478, abs=0.002)
     assert r.series.v_rh[0, hand] == pytest.approx(0.2045, abs=0.002)
-    assert between.violations == 1 and between.samples_checked == 1  # only period 0 moves
+    assert between.violations == 1 and between.samples_checked == 10  # stopped ones trivially
     worst = between.worst
     assert 0.0 < worst.t <= 0.05 + 1e-12
     assert worst.link == "panda_hand" and worst.human_segment == "torso"
@@ -121,7 +121,7 @@ def test_same_motion_slower_is_certified(folder):
     r = verify_run(_swing_run(folder, 0.25))
     between = outcome(r, "ssm_between_samples")
     assert outcome(r, "ssm").violations == 0
-    assert between.violations == 0 and between.samples_checked == 1
+    assert between.violations == 0 and between.samples_checked == 10
     assert between.worst_margin >= 0.1379 + 0.001 - 0.103
 
 

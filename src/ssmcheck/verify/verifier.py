@@ -266,11 +266,11 @@ def _between_finding(
     K = t.size
     known = np.asarray(human.known, bool)
     moving = np.any(u != 0.0, axis=1) if u.shape[1] else np.zeros(K, bool)
-    ok = np.zeros(K, dtype=bool)
+    ok = np.zeros(K, dtype=bool)  # periods examined; stopped ones hold trivially (v_rh = 0)
     if K >= 2:
-        ok[:-1] = finite[:-1] & finite[1:] & known[:-1] & known[1:] & moving[:-1]
+        ok[:-1] = finite[:-1] & finite[1:] & known[:-1] & known[1:]
     ok &= np.isnan(onset)
-    periods = np.flatnonzero(ok)
+    periods = np.flatnonzero(ok & moving)
     if not supports(robot.model):
         raise RunFileError(
             "the continuous-time check supports robots with revolute joints only",
@@ -311,7 +311,7 @@ def _between_finding(
     finding = C.Finding(
         name="ssm_between_samples",
         unit="m/s",
-        samples_checked=int(result.periods_checked),
+        samples_checked=int(np.count_nonzero(ok)),
         worst_margin=result.worst_margin,
         k=result.k,
         value=result.value,

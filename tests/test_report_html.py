@@ -117,3 +117,80 @@ def test_unlisted_violations_are_noted():
     text = render_html([truncated_result()])
     assert "<h3>Violations (6)</h3>" in text
     assert "4 of 6 shown; the verifier listed 4 (JSON report), counted the rest." in text
+
+
+def _many_violations(n: int):
+    """The failing run with ``n`` listed SSM violations, 10 ms apart, margins -0.001 * k."""
+    from ssmcheck.verify.result import CheckOutcome, Violation
+
+    r = fail_result("reel_darting")
+    listed = tuple(
+        Violation("ssm", 0.01 * k, 0.3 + 0.001 * k, 0.3, -0.001 * k, "panda_link4", "hand")
+        for k in range(1, n + 1)
+    )
+    checks = tuple(
+        CheckOutcome("ssm", c.samples_checked, n, -0.001 * n, listed[-1], "m/s")
+        if c.name == "ssm"
+        else dataclasses.replace(c, violations=0, worst=None)
+        for c in r.checks
+    )
+    return dataclasses.replace(r, checks=checks, violations=listed)
+
+
+def test_long_violation_table_is_folded_below_the_plots():
+    """60 violations: 20 rows open, 40 folded in a closed <details>, the count stated, and
+    the list comes after the plots (issue 12: a 500-row table pushed the plots 20,000 px
+    down)."""
+    from ssmcheck.report.html import SHOWN_VIOLATION_ROWS
+
+    text = render_html([_many_violations(60)])
+    section = text.split("<h3>Violations (60)</h3>")[1]
+    open_part, folded = section.split("<details>", 1)
+    assert open_part.count("<tr>") == SHOWN_VIOLATION_ROWS + 1  # + header row
+    assert "<summary>40 more violation(s)</summary>" in folded
+    assert folded.split("</details>")[0].count("<tr>") == 40 + 1
+    assert "60 violations; all are in the JSON report." in section
+    assert text.index('<img data-plot="distance"') < text.index("<h3>Violations (60)</h3>")
+    assert "<details open" not in text
+
+
+def test_a_short_violation_table_is_not_folded():
+    """Four violations are shown in full, without a <details> element."""
+    text = render_html([fail_result()])
+    assert "<h3>Violations (4)</h3>" in text and "<details>" not in text
+
+
+def test_nobody_in_the_cell_says_so_instead_of_empty_axes():
+    """A run whose human is never present (NaN distances, no human capsules, no unknown
+    sample) gets the message and no distance, speeds or closest-approach plot; alpha/s and
+    the path remain. A person untracked throughout is not "nobody"."""
+    import numpy as np
+
+    from ssmcheck.report.digest import nobody_in_cell
+
+    r = pass_result("reel_nobody")
+    nan = np.full_like(r.series.distance, np.nan)
+    empty = dataclasses.replace(
+        r.series,
+        distance=nan,
+        v_max=nan,
+        v_rh=np.zeros_like(nan),
+        human_segments=np.zeros((0, 2, 3)),
+        human_radii=np.zeros(0),
+        human_labels=(),
+    )
+
+    def unknown_margin(margin: float):  # NaN: the human was never unknown
+        return tuple(
+            dataclasses.replace(c, worst_margin=margin) if c.name == "human_unknown_stopped" else c
+            for c in r.checks
+        )
+
+    nobody = dataclasses.replace(r, series=empty, checks=unknown_margin(float("nan")))
+    assert nobody_in_cell(nobody) and not nobody_in_cell(r)
+    assert not nobody_in_cell(dataclasses.replace(nobody, checks=unknown_margin(1e-9)))
+    text = render_html([nobody])
+    assert "Nobody was in the cell during this run" in text
+    kinds = [a["data-plot"] for tag, a in _tags(text) if tag == "img"]
+    assert kinds == ["alpha_s", "ee_path"]
+    assert "Nobody was in the cell" not in render_html([r])

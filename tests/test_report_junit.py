@@ -123,3 +123,31 @@ def test_control_characters_and_markup_stay_well_formed():
     assert root.find("testsuite").get("name") == 'a<b>&"c"'
     message = root.find("testsuite/testcase/error").get("message")
     assert message == "bad byte \ufffd\ufffd here <x>"
+
+
+def test_dashboards_parse_every_case_with_file_message_and_text(tmp_path):
+    """junitparser (the parser behind GitHub's JUnit report actions) reads one case per
+    scenario x check with its classname, file and time, and every failure and error has a
+    message and a text body (what GitLab's merge-request widget displays)."""
+    from junitparser import Error, Failure, JUnitXml
+
+    failing = dataclasses.replace(fail_result(), inputs={"trajectory": "trajectories/reel.yaml"})
+    results = [pass_result(), failing, incomplete_result(), error_result()]
+    path = tmp_path / "junit.xml"
+    path.write_text(render_junit(results), encoding="utf-8")
+    xml = JUnitXml.fromfile(str(path))
+    suites = list(xml)
+    assert [s.name for s in suites] == [r.scenario for r in results]
+    cases = {(c.classname, c.name): c for s in suites for c in s}
+    assert len(cases) == 4 * len(CHECKS) + 1  # + task_complete of the INCOMPLETE run
+    problems = [(key, res) for key, c in cases.items() for res in c.result]
+    assert {type(res) for _, res in problems} == {Failure, Error}
+    for key, res in problems:
+        assert res.message and res.text and res.text.strip(), key
+    ssm = cases[("reel_fast_human", "ssm")]
+    assert ssm._elem.get("file") == "trajectories/reel.yaml" and ssm.time == 0
+    assert "panda_link4" in ssm.result[0].text
+    assert cases[("reel_pass", "ssm")].is_passed
+    failures = sum(isinstance(res, Failure) for _, res in problems)
+    errors = sum(isinstance(res, Error) for _, res in problems)
+    assert (failures, errors) == (int(xml.failures), int(xml.errors))

@@ -84,3 +84,16 @@ def test_no_results():
     """An empty invocation says so and is ERROR."""
     text = render_markdown([])
     assert "ERROR" in text and "No scenario was verified." in text
+
+
+def test_failing_line_names_the_scenarios_and_their_checks():
+    """Under the verdict, one line names each scenario that did not PASS and what failed
+    (issue 12); an all-PASS report has no such line."""
+    from report_cases import fail_result, incomplete_result, pass_result
+
+    text = render_markdown([pass_result(), fail_result(), incomplete_result()])
+    assert (
+        "Failing: **reel_fast_human** (ssm 3, joint_velocity_limits 1); "
+        "**reel_blocked** (task_complete)"
+    ) in text
+    assert "Failing:" not in render_markdown([pass_result()])

@@ -10,15 +10,20 @@ from __future__ import annotations
 import math
 from typing import NamedTuple
 
-from ssmcheck.verify.result import CHECKS, CheckOutcome, VerificationResult, Violation
+import numpy as np
+
+from ssmcheck.report.overall import scenario_verdict
+from ssmcheck.verify.result import CHECKS, CheckOutcome, Verdict, VerificationResult, Violation
 
 __all__ = [
     "KEY_FIGURES",
     "WorstViolation",
     "check_unit",
     "describe",
+    "failure_summary",
     "fmt",
     "key_figures",
+    "nobody_in_cell",
     "total_violations",
     "worst_violations",
 ]
@@ -155,3 +160,32 @@ def key_figures(result: VerificationResult) -> list[str]:
     if result.summary is None:
         return [_NO_VALUE] * len(KEY_FIGURES)
     return [fmt(getattr(result.summary, k.attribute), scale=k.scale) for k in KEY_FIGURES]
+
+
+def nobody_in_cell(r: VerificationResult) -> bool:
+    """True when the run had nobody in the cell: no distance at any sample, no human capsule,
+    and no sample where the human was *unknown* (an untracked person is not nobody)."""
+    if r.series is None:
+        return False
+    distance = np.asarray(r.series.distance, dtype=float)
+    unknown = [c for c in r.checks if c.name == "human_unknown_stopped"]
+    untracked = bool(unknown) and np.isfinite(unknown[0].worst_margin)
+    return not np.isfinite(distance).any() and len(r.series.human_segments) == 0 and not untracked
+
+
+def failure_summary(r: VerificationResult) -> str:
+    """What made a scenario not PASS, in a few words: failing checks with their counts.
+
+    Empty for a PASS. ``ssm 12, path_position 3`` for a FAIL; ``task_complete`` for an
+    INCOMPLETE; the first message for an ERROR; ``no samples: CHECK`` for an empty check.
+    """
+    reported = scenario_verdict(r)
+    if reported.verdict is Verdict.PASS:
+        return ""
+    parts = [f"{w.check.name} {max(w.check.violations, 1)}" for w in worst_violations(r)]
+    parts += [f"no samples: {c.name}" for c in r.checks if c.samples_checked <= 0]
+    if reported.verdict is Verdict.INCOMPLETE:
+        parts.append("task_complete")
+    if reported.verdict is Verdict.ERROR and not parts:
+        parts.append(next((m for m in (*r.messages, reported.reason) if m), "not verified"))
+    return ", ".join(parts)

@@ -13,6 +13,7 @@ import os
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 
+from ssmcheck.report.digest import failure_summary
 from ssmcheck.report.overall import scenario_verdict
 from ssmcheck.verify.result import Verdict, VerificationResult
 
@@ -54,8 +55,6 @@ def annotations(
         files: Scenario name → the file to annotate (its trajectory).
         default_file: The file for a scenario not in ``files`` (the project file).
     """
-    from ssmcheck.report.terminal import failure_summary
-
     lines = []
     for r in results:
         verdict = scenario_verdict(r).verdict

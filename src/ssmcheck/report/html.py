@@ -4,6 +4,12 @@ Everything is inline: the style sheet in ``<style>``, every figure as a base64 P
 (``<img data-plot=KIND src="data:image/png;base64,...">``, kinds in
 :data:`ssmcheck.report.plots.PLOT_KINDS`); no script, font, or link to any address, so the file
 opens the same offline, from a CI artefact, or attached to an assessment.
+
+Readable at any length: a scenario shows its figures, checks, worst violation per check and
+plots first; its full violation list comes last with :data:`SHOWN_VIOLATION_ROWS` rows open
+and the rest (up to :data:`MAX_VIOLATION_ROWS`) folded in a ``<details>`` element (no script
+needed), with the count, the complete list being in the JSON report. A run with nobody in
+the cell says so instead of drawing empty distance and speed axes.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from ssmcheck.report.digest import (
     KEY_FIGURES,
     fmt,
     key_figures,
+    nobody_in_cell,
     total_violations,
     worst_violations,
 )
@@ -24,10 +31,15 @@ from ssmcheck.report.overall import overall_verdict, scenario_verdict
 from ssmcheck.report.plots import PLOT_KINDS, render_plots
 from ssmcheck.verify.result import Verdict, VerificationResult, Violation
 
-__all__ = ["MAX_VIOLATION_ROWS", "render_html"]
+__all__ = ["MAX_VIOLATION_ROWS", "SHOWN_VIOLATION_ROWS", "render_html"]
 
 MAX_VIOLATION_ROWS = 500
 """Rows of the full violation table per scenario at most (all are in the JSON report)."""
+
+SHOWN_VIOLATION_ROWS = 20
+"""Rows of the violation table shown unfolded; the others are in a closed ``<details>``."""
+
+_HUMAN_PLOTS = ("distance", "speeds", "closest_approach")  # empty when nobody is in the cell
 
 _COLOUR = {
     Verdict.PASS: "#1a7f37",
@@ -51,6 +63,7 @@ th { background: #f6f8fa; }
 .msg { background: #fff8c5; padding: .3em .6em; border-left: 3px solid #9a6700; }
 figure { margin: 1em 0; } figcaption { font-size: .85em; color: #59636e; }
 img { max-width: 100%; }
+details > summary { cursor: pointer; color: #0969da; font-size: .85em; }
 """
 
 
@@ -124,6 +137,35 @@ def _violation_row(v: Violation, unit: str) -> list[str]:
 _VIOLATION_HEADER = ["t [s]", "check", "link", "human segment", "value", "bound", "margin"]
 
 
+def _violation_list(r: VerificationResult) -> str:
+    """The violation table: the first rows open, the rest folded, the count and where the
+    complete list is."""
+    units = {c.name: c.unit for c in r.checks}
+    listed = r.violations[:MAX_VIOLATION_ROWS]
+    rows = [_violation_row(v, units.get(v.check, "")) for v in listed]
+    total = total_violations(r)
+    header = [*_VIOLATION_HEADER, "detail"]
+    parts = [f"<h3>Violations ({total})</h3>", _table(header, rows[:SHOWN_VIOLATION_ROWS], _NUM)]
+    if len(rows) > SHOWN_VIOLATION_ROWS:
+        folded = len(rows) - SHOWN_VIOLATION_ROWS
+        parts.append(
+            f"<details><summary>{folded} more violation(s)</summary>"
+            f"{_table(header, rows[SHOWN_VIOLATION_ROWS:], _NUM)}</details>"
+        )
+    if total > len(listed):
+        if len(r.violations) == total:
+            where = "all are in the JSON report"
+        else:
+            where = f"the verifier listed {len(r.violations)} (JSON report), counted the rest"
+        parts.append(f'<p class="note">{len(listed)} of {total} shown; {where}.</p>')
+    elif total > SHOWN_VIOLATION_ROWS:
+        parts.append(f'<p class="note">{total} violations; all are in the JSON report.</p>')
+    return "\n".join(parts)
+
+
+_NUM = {0, 4, 5, 6}  # numeric columns of the violation table
+
+
 def _scenario(i: int, r: VerificationResult) -> str:
     reported = scenario_verdict(r)
     parts = [f'<h2 id="scenario-{i}">{escape(r.scenario)} {_badge(reported.verdict)}</h2>']
@@ -150,23 +192,16 @@ def _scenario(i: int, r: VerificationResult) -> str:
             "<h3>Worst violation per check</h3>",
             _table([*_VIOLATION_HEADER, "detail", "count"], rows, {0, 4, 5, 6, 8}),
         ]
-        units = {c.name: c.unit for c in r.checks}
-        listed = r.violations[:MAX_VIOLATION_ROWS]
-        rows = [_violation_row(v, units.get(v.check, "")) for v in listed]
-        total = total_violations(r)
-        parts += [
-            f"<h3>Violations ({total})</h3>",
-            _table([*_VIOLATION_HEADER, "detail"], rows, {0, 4, 5, 6}),
-        ]
-        if total > len(listed):
-            if len(r.violations) == total:
-                where = "all are in the JSON report"
-            else:
-                where = f"the verifier listed {len(r.violations)} (JSON report), counted the rest"
-            parts.append(f'<p class="note">{len(listed)} of {total} shown; {where}.</p>')
     if r.series is not None:
         parts.append("<h3>Plots</h3>")
-        for kind, png in render_plots(r.series, r.violations, r.tolerances).items():
+        nobody = nobody_in_cell(r)
+        if nobody:
+            parts.append(
+                '<p class="msg">Nobody was in the cell during this run: there is no separation, '
+                "speed bound or closest approach to plot; the SSM check had nothing to bound.</p>"
+            )
+        skip = _HUMAN_PLOTS if nobody else ()
+        for kind, png in render_plots(r.series, r.violations, r.tolerances, skip).items():
             caption = PLOT_KINDS[kind][0]
             parts.append(
                 f'<figure><img data-plot="{kind}" alt="{escape(caption)}" '
@@ -175,6 +210,8 @@ def _scenario(i: int, r: VerificationResult) -> str:
             )
     else:
         parts.append('<p class="note">No plots: the verifier produced no time series.</p>')
+    if worst:
+        parts.append(_violation_list(r))
     if r.tolerances:
         tol = [[escape(k), escape(fmt(v))] for k, v in sorted(r.tolerances.items())]
         parts += ["<h3>Tolerances</h3>", _table(["tolerance", "value (SI)"], tol, {1})]

@@ -5,7 +5,7 @@ Layout::
     <testsuites name=TITLE tests= failures= errors=>
       <testsuite name=SCENARIO tests= failures= errors= skipped="0" time=EXECUTION_TIME>
         <properties> verdict, controller, run_path, inputs </properties>
-        <testcase classname=SCENARIO name=CHECK>   one per check in the result
+        <testcase classname=SCENARIO name=CHECK file=TRAJECTORY time="0">   one per check
           <failure type=CHECK message=WORST VIOLATION>   the check found violations
           <error type="no-samples" ...>                  the check examined zero samples
           <error type="verification-error" ...>          the scenario's verdict is ERROR
@@ -19,6 +19,11 @@ A check that examined zero samples is an error, never a pass. A scenario with ve
 no checks gets one errored test case per check of :data:`ssmcheck.verify.result.CHECKS`, so a
 broken input is visible per check in the dashboard. ``time`` is the run's execution time [s]
 (simulated, not the verifier's wall time).
+
+What the dashboards need: GitLab's merge-request widget and GitHub's JUnit actions (e.g.
+``mikepenz/action-junit-report``, ``dorny/test-reporter``) show a test case's ``classname``
+and ``name``, annotate ``file``, and display the *text* of a ``<failure>``/``<error>`` (the
+``message`` attribute only as its title), so every failure and error carries both.
 """
 
 from __future__ import annotations
@@ -83,9 +88,10 @@ def _scenario_suite(parent: ET.Element, r: VerificationResult) -> tuple[int, int
     names = [c.name for c in r.checks] or (list(CHECKS) if is_error else [])
     outcomes = {c.name: c for c in r.checks}
     tests = failures = errors = 0
+    where = {"file": r.inputs["trajectory"]} if r.inputs.get("trajectory") else {}
     for name in names:
         tests += 1
-        case = _sub(suite, "testcase", classname=r.scenario, name=name)
+        case = _sub(suite, "testcase", classname=r.scenario, name=name, **where, time="0")
         outcome = outcomes.get(name)
         if name in worst:
             w = worst[name]
@@ -104,33 +110,22 @@ def _scenario_suite(parent: ET.Element, r: VerificationResult) -> tuple[int, int
             )
         elif outcome is not None and outcome.violations > 0:
             failures += 1
-            _sub(
-                case,
-                "failure",
-                type=name,
-                message=f"{name}: {outcome.violations} violation(s), none listed by the verifier",
-            )
+            text = f"{name}: {outcome.violations} violation(s), none listed by the verifier"
+            _sub(case, "failure", text, type=name, message=text)
         elif is_error:
             errors += 1
-            _sub(case, "error", type="verification-error", message=error_text)
+            _sub(case, "error", error_text, type="verification-error", message=error_text)
         elif outcome is None or outcome.samples_checked <= 0:
             errors += 1
-            _sub(
-                case,
-                "error",
-                type="no-samples",
-                message=f"{name}: examined zero samples, so nothing was verified",
-            )
+            text = f"{name}: examined zero samples, so nothing was verified"
+            _sub(case, "error", text, type="no-samples", message=text)
     if reported.verdict is Verdict.INCOMPLETE:
         tests += 1
         failures += 1
-        case = _sub(suite, "testcase", classname=r.scenario, name="task_complete")
-        _sub(
-            case,
-            "failure",
-            type="incomplete",
-            message="the task did not reach the end of the path (verdict INCOMPLETE)",
-        )
+        case = _sub(suite, "testcase", classname=r.scenario, name="task_complete", **where)
+        case.set("time", "0")
+        text = "the task did not reach the end of the path (verdict INCOMPLETE)"
+        _sub(case, "failure", text, type="incomplete", message=text)
     if r.messages:
         _sub(suite, "system-out", "\n".join(r.messages))
     suite.set("tests", str(tests))

@@ -1,14 +1,22 @@
 """Markdown report, short enough for a CI job summary (GitHub ``$GITHUB_STEP_SUMMARY``).
 
-One table of scenario × verdict × key figures, then one row per violated check with its worst
-violation, then the reasons of ERROR verdicts. Details live in the JSON and HTML reports.
+A line naming the failing scenarios and their failing checks, one table of scenario × verdict
+× key figures, then one row per violated check with its worst violation, then the reasons of
+ERROR verdicts and the runs with nobody in the cell. Details live in the JSON and HTML reports.
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
-from ssmcheck.report.digest import KEY_FIGURES, fmt, key_figures, worst_violations
+from ssmcheck.report.digest import (
+    KEY_FIGURES,
+    failure_summary,
+    fmt,
+    key_figures,
+    nobody_in_cell,
+    worst_violations,
+)
 from ssmcheck.report.overall import overall_verdict, scenario_verdict
 from ssmcheck.verify.result import Verdict, VerificationResult
 
@@ -59,6 +67,10 @@ def render_markdown(
         if results
         else "No scenario was verified."
     )
+    failing = [f"**{_inline(r.scenario)}** ({_inline(failure_summary(r))})" for r in results]
+    failing = [f for r, f in zip(results, failing, strict=True) if failure_summary(r)]
+    if failing:
+        lines += ["", "Failing: " + "; ".join(failing)]
     lines.append("")
     if results:
         lines.append(_row(["scenario", "verdict", *(k.label for k in KEY_FIGURES)]))
@@ -109,6 +121,9 @@ def render_markdown(
             notes.append(
                 f"- **{_inline(r.scenario)}** (INCOMPLETE): the task did not reach the path end"
             )
+    notes += [
+        f"- **{_inline(r.scenario)}**: nobody in the cell" for r in results if nobody_in_cell(r)
+    ]
     if notes:
         lines += ["### Notes", "", *notes, ""]
     return "\n".join(lines)

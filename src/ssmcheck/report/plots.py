@@ -294,18 +294,19 @@ def render_plots(
     series: Series,
     violations: Sequence[Violation],
     tolerances: Mapping[str, float] | None = None,
+    skip: Sequence[str] = (),
 ) -> dict[str, str]:
     """Render every applicable plot kind of one run; return kind → base64 PNG.
 
     ``tolerances`` (``VerificationResult.tolerances``) adds the ``tol_p`` line to the path
-    error plot.
+    error plot. Kinds named in ``skip`` are not drawn.
 
     ``closest_approach`` is left out when the series has no snapshot capsules; every other kind
     is always drawn.
     """
     out: dict[str, str] = {}
     for kind, (_, draw) in PLOT_KINDS.items():
-        if kind == "closest_approach" and not has_snapshot(series):
+        if kind in skip or (kind == "closest_approach" and not has_snapshot(series)):
             continue
         out[kind] = draw(series, violations, tolerances or {})
     return out

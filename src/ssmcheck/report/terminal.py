@@ -15,13 +15,18 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
-from ssmcheck.report.digest import fmt, total_violations, worst_violations
+from ssmcheck.report.digest import (
+    failure_summary,
+    fmt,
+    nobody_in_cell,
+    total_violations,
+    worst_violations,
+)
 from ssmcheck.report.overall import SEVERITY, overall_verdict, scenario_verdict
 from ssmcheck.verify.result import Verdict, VerificationResult
 
 __all__ = [
     "VERDICT_STYLE",
-    "failure_summary",
     "make_console",
     "print_quiet",
     "print_summary",
@@ -56,24 +61,6 @@ def _heading(console: Console, text: Text) -> None:
         console.rule(text, align="left")
     else:
         console.print(Text.assemble("== ", text))
-
-
-def failure_summary(r: VerificationResult) -> str:
-    """What made a scenario not PASS, in a few words: failing checks with their counts.
-
-    Empty for a PASS. ``ssm 12, path_position 3`` for a FAIL; ``task_complete`` for an
-    INCOMPLETE; the first message for an ERROR; ``no samples: CHECK`` for an empty check.
-    """
-    reported = scenario_verdict(r)
-    if reported.verdict is Verdict.PASS:
-        return ""
-    parts = [f"{w.check.name} {max(w.check.violations, 1)}" for w in worst_violations(r)]
-    parts += [f"no samples: {c.name}" for c in r.checks if c.samples_checked <= 0]
-    if reported.verdict is Verdict.INCOMPLETE:
-        parts.append("task_complete")
-    if reported.verdict is Verdict.ERROR and not parts:
-        parts.append(next((m for m in (*r.messages, reported.reason) if m), "not verified"))
-    return ", ".join(parts)
 
 
 def _seconds(timings: Mapping[str, float] | None, scenario: str) -> str:
@@ -229,6 +216,8 @@ def _overview_lines(
         why = failure_summary(r)
         if why:
             text.append(f" [{why}]")
+        if nobody_in_cell(r):
+            text.append(" · nobody in the cell")
         if s is not None:
             text.append(
                 f" · min sep. {fmt(s.min_separation)} m"

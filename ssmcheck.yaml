@@ -1,5 +1,5 @@
-# ssmcheck project: the bundled default. `ssmcheck check` (no argument) runs this file when the
-# current folder has no ssmcheck.yaml of its own. Paths and globs are relative to this file.
+# ssmcheck project of this repository, also the example the wheel bundles (`ssmcheck demo` runs
+# it from anywhere; `ssmcheck init` starts a new one). Paths and globs are relative to this file.
 version: 1
 robot: panda                     # catalog name (ssmcheck robot list) or a URDF path
 cell:                            # ssmcheck.cell.CellSettings; lengths [m], times [s]

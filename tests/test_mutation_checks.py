@@ -1,9 +1,9 @@
 """The rules of the per-sample checks, stated so that a wrong check fails (issue 17).
 
-Each test states one rule of SPEC §7 for :mod:`ssmcheck.verify.checks` and checks it on
-hand-made or random arrays against an oracle written here sample by sample (plain loops and
-the rule's own words, never the vectorised code under test). docs/mutation.md lists the
-mutants of the module and which of these tests kills each.
+Each test states one rule of docs/design.md#verification for :mod:`ssmcheck.verify.checks`
+and checks it on hand-made or random arrays against an oracle written here sample by sample
+(plain loops and the rule's own words, never the vectorised code under test). docs/mutation.md
+lists the mutants of the module and which of these tests kills each.
 """
 
 from __future__ import annotations

@@ -57,7 +57,7 @@ def test_pass_with_zero_sample_check_is_error():
 
 
 def test_pass_with_zero_samples_in_summary_is_error():
-    """A PASS over a run of zero samples is ERROR (SPEC §8: zero samples never exits 0)."""
+    """A PASS over a run of zero samples is ERROR (docs/design.md#reports: never exit 0)."""
     r = dataclasses.replace(pass_result(), summary=summary(samples=0))
     assert scenario_verdict(r) == (Verdict.ERROR, "verifier said PASS but verified zero samples")
 

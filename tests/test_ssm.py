@@ -310,7 +310,7 @@ def test_is_compliant_is_inclusive() -> None:
 
 
 def test_defaults_and_static_margin() -> None:
-    """Defaults as SPEC §3; static margin C + Z_d + Z_r = 0.05 + 0.05 + 0.02 = 0.12."""
+    """Defaults as docs/design.md#ssm; static margin C + Z_d + Z_r = 0.05 + 0.05 + 0.02 = 0.12."""
     p = SsmParameters()
     assert (p.a_max, p.T_r, p.C, p.Z_d, p.Z_r) == (3.0, 0.15, 0.05, 0.05, 0.02)
     assert (p.v_h_mode, p.v_h_constant, p.tol_v) == ("measured", 1.6, 1e-3)

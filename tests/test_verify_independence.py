@@ -1,4 +1,4 @@
-"""The verifier is independent of the simulator (SPEC §7, §10): a design property.
+"""The verifier is independent of the simulator (docs/design.md#verification): by design.
 
 ``ssmcheck.verify`` may not import ``ssmcheck.control``, ``ssmcheck.sim`` (except the run-file
 reader ``ssmcheck.sim.run_file``), ``ssmcheck.geometry`` or ``ssmcheck.robot.casadi_kinematics``

@@ -15,7 +15,7 @@ PARAMS = SsmParameters()  # a = 3 m/s^2, T_r = 0.15 s, C + Z_d + Z_r = 0.12 m, t
 
 
 def v_max_by_hand(d: float, v_h: float) -> float:
-    """Eq. (6) in its textbook form with the clamp (SPEC §3)."""
+    """Eq. (6) in its textbook form with the clamp (docs/design.md#ssm)."""
     a, T = PARAMS.a_max, PARAMS.T_r
     K = PARAMS.C + PARAMS.Z_d + PARAMS.Z_r - d
     radicand = v_h**2 + (a * T) ** 2 - 2 * a * K

@@ -23,7 +23,7 @@ class _Strict(BaseModel):
 
 
 class SsmSettings(_Strict):
-    """Eq. (6) constants (SPEC §3)."""
+    """Eq. (6) constants (docs/design.md#ssm)."""
 
     a_max: float = Field(3.0, gt=0, description="maximum robot deceleration [m/s^2]")
     T_r: float = Field(0.15, ge=0, description="reaction time [s]")
@@ -42,7 +42,7 @@ class SsmSettings(_Strict):
 
 
 class GapSettings(_Strict):
-    """How human-tracking gaps are treated (SPEC §7)."""
+    """How human-tracking gaps are treated (docs/design.md#verification)."""
 
     v_h_max: float = Field(2.0, gt=0, description="human speed assumed in a gap [m/s]")
     max_bridge: float = Field(0.1, ge=0, description="longest gap bridged conservatively [s]")
@@ -97,7 +97,7 @@ class CellSettings(_Strict):
         if self.ssm.T_r + 1e-12 < needed:
             return (
                 f"T_r = {self.ssm.T_r} s does not cover sensor latency + one control period "
-                f"= {needed} s (SPEC §3)"
+                f"= {needed} s (docs/design.md#ssm)"
             )
         return None
 

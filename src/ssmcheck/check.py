@@ -22,7 +22,7 @@ writes each run to ``<out>/runs/<scenario>.parquet`` and the reports ``report.js
       }
     }
 
-Gate rules (exit codes per SPEC §8):
+Gate rules (exit codes per docs/design.md#reports):
 
 - any scenario whose reported verdict is not PASS fails the gate: exit 1 (FAIL, INCOMPLETE)
   or 2 (ERROR);

@@ -8,7 +8,7 @@ modules themselves import the library inside their command functions. A module e
 ``register(app)``, which adds its commands to a Typer app.
 
 Here, and only here, ssmcheck's exceptions become a one-line message on stderr and an exit
-code (see ``docs/reports.md``); anything unexpected is an internal error (exit 3).
+code (see ``docs/design.md#reports``); anything unexpected is an internal error (exit 3).
 """
 
 from __future__ import annotations

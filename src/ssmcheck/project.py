@@ -82,7 +82,7 @@ class GateSection(_Strict):
 
 
 class TolerancesSection(_Strict):
-    """``tolerances:`` of the path-equality checks (SPEC §7); ``tol_v`` is ``cell.ssm.tol_v``."""
+    """``tolerances:`` of the path checks (docs/design.md#verification); tol_v is in cell.ssm."""
 
     tol_p: float = Field(1e-3, gt=0, description="path position tolerance [m]")
     tol_o: float = Field(0.01, gt=0, description="path orientation tolerance [rad]")

@@ -1,6 +1,6 @@
 """``ssmcheck check``, ``gate`` and ``demo``: the scenario matrix of a project, for CI.
 
-Exit codes (``docs/reports.md``): 0 every scenario PASS (and, for ``gate``, no execution-time
+Exit codes (``docs/design.md#reports``): 0 every scenario PASS (and, for ``gate``, no execution-time
 regression), 1 a FAIL, INCOMPLETE or regression, 2 a usage or input error (no or a bad project
 file, missing baseline) or an ERROR scenario, 3 internal or solver error.
 """

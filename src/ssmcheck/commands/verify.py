@@ -1,7 +1,7 @@
 """``ssmcheck verify RUN.parquet``: check every sample of a run against its original inputs.
 
-Exit codes (SPEC §8): 0 PASS, 1 FAIL or INCOMPLETE, 2 unusable run or input (one-line error
-on stderr; a run with zero samples is never a PASS), 3 internal error.
+Exit codes (docs/design.md#reports): 0 PASS, 1 FAIL or INCOMPLETE, 2 unusable run or input
+(one-line error on stderr; a run with zero samples is never a PASS), 3 internal error.
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The controller interface: ``command(t, q, s, human) -> Command`` (SPEC §4–5).
+"""The controller interface: ``command(t, q, s, human) -> Command`` (docs/design.md#nmpc).
 
 Every controller sees only what is available at time ``t``: the robot state ``(q, s)`` and
 the latest human measurement (already delayed by the sensor latency). It returns the joint
@@ -15,7 +15,7 @@ import numpy as np
 from ssmcheck.human import HumanCapsules
 
 STATUS_OK = "ok"
-STATUS_HUMAN_UNKNOWN = "human_unknown"  # tracking lost: safe stop (SPEC §7)
+STATUS_HUMAN_UNKNOWN = "human_unknown"  # tracking lost: safe stop (docs/design.md#verification)
 
 
 @dataclass(frozen=True)
@@ -41,7 +41,7 @@ class Command:
 
     @staticmethod
     def safe_stop(n: int, status: str, solve_time: float = 0.0) -> Command:
-        """The always-compliant command ``u = 0, alpha = 0`` (SPEC §4, failure handling)."""
+        """The always-compliant command ``u = 0, alpha = 0`` (docs/design.md#nmpc, failure)."""
         return Command(u=np.zeros(n), alpha=0.0, status=status, solve_time=solve_time)
 
 

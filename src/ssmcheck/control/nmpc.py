@@ -1,10 +1,10 @@
-"""The NMPC of Pupa & Secchi (eqs. 7, 11–14), solved by real-time iteration (SPEC §4).
+"""The NMPC of Pupa & Secchi (eqs. 7, 11–14), solved by real-time iteration (docs/design.md#nmpc).
 
 Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input
 ``w_k = [u_k; alpha_k; xi_k; beta_k]`` with ``q_{k+1} = q_k + dt u_k`` and
 ``s_{k+1} = f(s_k, alpha_k)``, the exact solution of ``sdot = alpha sdot_hat(s)`` over ``dt``.
 
-- Path preservation (7) at position level (SPEC §4 allows it; the velocity form drifts):
+- Path preservation (7) at position level (docs/design.md#nmpc allows it; the velocity form drifts):
   ``x_des(s_{k+1}) - FK(q_{k+1}) = beta_k (x_des(s_k) - FK(q_k))`` (rotation vectors for the
   orientation rows of a pose task). ``beta_k in [0, 1]`` with cost ``W_beta beta^2`` prefers a
   deadbeat correction of the error, and keeps a full stop (``u = 0, alpha = 0, beta = 1``)

@@ -1,4 +1,4 @@
-"""The baseline of Pupa et al. 2021 ([12], SPEC §5) and the nominal controller.
+"""The baseline of Pupa et al. 2021 ([12], docs/design.md#baseline) and the nominal controller.
 
 Both follow the path with the minimum-norm joint velocity
 ``qdot_nom = J_T^+(q) (x'_des(s) sdot_hat + K_p e)`` — no use of redundancy — and scale it

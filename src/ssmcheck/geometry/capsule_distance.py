@@ -2,8 +2,8 @@
 
 A capsule is a segment ``p0 -> p1`` [m] swept by a sphere of radius ``r`` [m]. The distance of
 two capsules is ``max(0, |c_b - c_a| - r_a - r_b)`` where ``c_a``, ``c_b`` are the closest points
-of the two segments (SPEC §2). Every function broadcasts over leading axes, so one call handles
-many capsule pairs at many samples.
+of the two segments (docs/design.md#models). Every function broadcasts over leading axes, so
+one call handles many capsule pairs at many samples.
 
 Algorithm. The squared distance ``f(s, t) = |a0 + s da - b0 - t db|^2`` is a convex quadratic on
 the square ``[0, 1]^2``; its minimum is either the unconstrained minimum (inside the square) or
@@ -270,7 +270,7 @@ def pairwise_capsule_distance(
     """All-pairs distances: robot capsule i against human capsule j, for many samples at once.
 
     Capsule a of the result is the robot capsule, b the human one, so ``normal`` is the unit
-    vector robot -> human (``n_rh`` of SPEC §2) and ``ca``/``cb`` are ``c_r``/``c_h``.
+    vector robot -> human (``n_rh`` of docs/design.md#models) and ``ca``/``cb`` are ``c_r``/``c_h``.
 
     Args:
         robot_p0: Axis starts of the R robot capsules [m], shape (..., R, 3).

@@ -1,4 +1,6 @@
-"""Tracking gaps (occlusions) and the policy that decides how they are treated (SPEC §7).
+"""Tracking gaps (occlusions) and the policy that decides how they are treated.
+
+The rules are in docs/design.md#verification.
 
 A gap of a segment is a maximal run of consecutive frames in which the segment is untracked.
 Its *duration* is the time during which the segment is not observed: from its last tracked

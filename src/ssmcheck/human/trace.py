@@ -8,9 +8,9 @@ Two ways to ask where the human is:
   ``t - latency`` are used (sample-and-hold of the newest one, backward velocities), followed
   by :func:`predict` (constant velocity) over the horizon.
 
-Tracking gaps follow :class:`~ssmcheck.human.gaps.GapPolicy` (SPEC §7). When the human is
-unknown at a time (``known`` False), every capsule value at that time is NaN and only a
-stopped robot is compliant. A causal controller only learns that a gap is long
+Tracking gaps follow :class:`~ssmcheck.human.gaps.GapPolicy` (docs/design.md#verification).
+When the human is unknown at a time (``known`` False), every capsule value at that time is NaN
+and only a stopped robot is compliant. A causal controller only learns that a gap is long
 ``max_bridge`` plus its latency after the last observation; :meth:`HumanTrace.sample` takes a
 ``grace`` [s] for which a long gap is still a *reach region* (the capsule grown at
 ``v_h_max``) before the human becomes unknown. A trace with no segments means nobody is in

@@ -1,7 +1,7 @@
 """ISO/TS 15066 speed and separation monitoring: bound (6) of Pupa & Secchi and its forward form.
 
 The protective separation distance for a robot approaching at ``v_rh`` [m/s] and a human
-approaching at ``v_h`` [m/s] (SPEC §3) is::
+approaching at ``v_h`` [m/s] (docs/design.md#ssm) is::
 
     d = v_h (T_r + v_rh / a) + v_rh T_r + v_rh^2 / (2 a) + C + Z_d + Z_r
 

@@ -1,4 +1,6 @@
-"""Task path ``x_des(s)``: position by arc length, orientation by slerp along ``s`` (SPEC §2).
+"""Task path ``x_des(s)``: position by arc length, orientation by slerp along ``s``.
+
+The model is in docs/design.md#models.
 
 The position curve through the waypoints is a cubic spline (scipy, not-a-knot end conditions)
 in the chord-length parameter ``u``, reparametrised numerically by its arc length ``s``:

@@ -1,4 +1,4 @@
-"""Nominal path speed ``sdot_hat(s)`` along a task path (SPEC §2, eqs. 4-5).
+"""Nominal path speed ``sdot_hat(s)`` along a task path (docs/design.md#models, eqs. 4-5).
 
 Three profiles, one value type :class:`Timing`:
 

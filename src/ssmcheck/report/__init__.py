@@ -1,4 +1,6 @@
-"""Compliance reports of verified runs: terminal, JSON, Markdown, JUnit XML and HTML (SPEC §8).
+"""Compliance reports of verified runs: terminal, JSON, Markdown, JUnit XML and HTML.
+
+What each holds and the exit codes: docs/design.md#reports.
 
 ``write_reports(results, ["json:reports/ssm.json", "html:reports/ssm.html"])`` writes one file
 per ``FORMAT:PATH`` spec (the CLI's repeatable ``--report`` option). Reports are written whatever

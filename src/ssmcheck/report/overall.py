@@ -9,14 +9,14 @@ itself:
   reported ``FAIL``;
 - ``PASS`` or ``INCOMPLETE`` where nothing, or some check, examined zero samples (no checks, no
   summary, ``summary.samples == 0``, or a check with ``samples_checked == 0``) is reported
-  ``ERROR``: a run that verified nothing is never compliant (SPEC §8).
+  ``ERROR``: a run that verified nothing is never compliant (docs/design.md#reports).
 
 The overall verdict of a ``check``/``gate`` invocation is the worst scenario verdict, ordered
 ``ERROR > FAIL > INCOMPLETE > PASS``; an empty list of results is ``ERROR``.
 
-Exit codes (SPEC §8, :mod:`ssmcheck.errors`): ``PASS`` → 0, ``FAIL`` and ``INCOMPLETE`` → 1,
-``ERROR`` → 2. Exit code 3 (internal or solver error) is not a verdict: the CLI returns it for
-an exception that escaped, never from here.
+Exit codes (docs/design.md#reports, :mod:`ssmcheck.errors`): ``PASS`` → 0, ``FAIL`` and
+``INCOMPLETE`` → 1, ``ERROR`` → 2. Exit code 3 (internal or solver error) is not a verdict: the
+CLI returns it for an exception that escaped, never from here.
 """
 
 from __future__ import annotations

@@ -1,4 +1,6 @@
-"""Time-stepped closed loop (SPEC §6): controller, zero-order hold, delayed human, run log.
+"""Time-stepped closed loop: controller, zero-order hold, delayed human, run log.
+
+The model is in docs/design.md#simulation.
 
 At ``t_k = k dt`` the controller gets ``(q_k, s_k)`` and the human measured at
 ``t_k - latency`` (sample-and-hold of the recording, no look-ahead), returns ``(u_k,

@@ -1,4 +1,6 @@
-"""The independent verifier (SPEC §7): pinocchio kinematics, its own distances, every sample.
+"""The independent verifier: pinocchio kinematics, its own distances, every sample.
+
+What it checks: docs/design.md#verification.
 
 Independence is a design property: this package imports nothing from ``ssmcheck.control``,
 ``ssmcheck.sim`` (except the run-file reader ``ssmcheck.sim.run_file``), ``ssmcheck.geometry``

@@ -331,7 +331,7 @@ def log_consistency(
     ``q_{k+1} = q_k + dt u_k`` per joint, ``s_{k+1}`` equal to one of the candidates
     ``s_next_expected[k]`` (the integrations of ``sdot = alpha_k sdot_hat(s)`` over ``dt``
     the verifier accepts: ``Timing.advance``, exact, and the explicit Euler step
-    ``min(s_max, s_k + dt alpha_k sdot_hat(s_k))`` of SPEC §4); every sample:
+    ``min(s_max, s_k + dt alpha_k sdot_hat(s_k))`` of docs/design.md#nmpc); every sample:
     ``alpha`` in ``[0, 1]`` and no non-finite value in a required column. The violation is
     reported at sample ``k + 1`` (where the inconsistency shows). Value = residual [s, rad or
     m: see detail], bound = its tolerance.

@@ -1,7 +1,7 @@
 """Forward kinematics of a run with pinocchio: joint frames, their velocities and the EE pose.
 
-The verifier's own kinematics path (SPEC §7): plain pinocchio on the model reloaded from the
-URDF, never the CasADi model of the controller. For every sample ``k`` we run
+The verifier's own kinematics path (docs/design.md#verification): plain pinocchio on the model
+reloaded from the URDF, never the CasADi model of the controller. For every sample ``k`` we run
 ``pin.forwardKinematics(model, data, q_k, u_k)`` and read, for each joint that carries a
 capsule, its placement in the cell frame and its spatial velocity in the
 ``LOCAL_WORLD_ALIGNED`` frame (linear velocity of the joint origin and angular velocity, both

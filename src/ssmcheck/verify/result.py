@@ -12,7 +12,7 @@ import numpy as np
 
 
 class Verdict(StrEnum):
-    """Outcome of verifying one run (SPEC §7)."""
+    """Outcome of verifying one run (docs/design.md#verification)."""
 
     PASS = "PASS"  # every sample checked, no violation, task complete
     FAIL = "FAIL"  # at least one violation

@@ -1,4 +1,6 @@
-"""``verify_run``: check every sample of a run against the original inputs (SPEC §7).
+"""``verify_run``: check every sample of a run against the original inputs.
+
+What is checked: docs/design.md#verification.
 
 The verifier trusts nothing the simulator computed. It reloads the inputs
 (:mod:`.inputs`), recomputes kinematics with pinocchio (:mod:`.kinematics`), robot and human

@@ -25,6 +25,8 @@ from dataclasses import dataclass
 import daqp
 import numpy as np
 
+from ssmcheck.control.condense_kernel import condense
+
 _STATE_REGULARISATION = 1e-8  # largest state Hessian entry treated as regularisation [-]
 _EQUALITY, _INEQUALITY = 5, 0  # DAQP constraint senses
 # DAQP accepts an inactive constraint violated by up to primal_tol (default 1e-6): the
@@ -116,10 +118,16 @@ class CondensedDaqp:
             used[con_rows[k][:, None], stage_cols[k][None, :]] = True
         if np.any(~used[rows, cols]):
             raise ValueError("A has nonzeros outside the OCP structure")
+        self._con_index = np.concatenate(self._i_con) if N else np.zeros((0, stride), np.intp)
+        self._con_row_ids = np.concatenate(con_rows).astype(np.intp)
+        self._con_stage = np.repeat(np.arange(N), st.ng).astype(np.intp)
+        self._minus_eye = -np.eye(nx)
         self._model: daqp.Model | None = None
-        self._layout_key: tuple | None = None
-        self._G = np.zeros((N + 1, nx, N * nw))  # state sensitivities dx_k/dv
-        self._c = np.zeros((N + 1, nx))  # state offsets
+        self._sense: np.ndarray | None = None
+        self._buffers: _Buffers | None = None
+        self._bounded = self._fixed = np.zeros(0, dtype=bool)
+        self._G = np.zeros((N + 1, nx, N * nw))  # workspace: state sensitivities dx_k/dv
+        self._c = np.zeros((N + 1, nx))  # workspace: state offsets
 
     def solve(
         self,
@@ -133,82 +141,74 @@ class CondensedDaqp:
         st = self.structure
         N, nx, nw = st.N, st.nx, st.nw
         a_ext = np.append(a, 0.0)
-        if not np.all(a_ext[self._i_next] == -np.eye(nx)):
+        if not np.all(a_ext[self._i_next] == self._minus_eye):
             raise ValueError("the dynamics rows must be P x_k + Q w_k - x_{k+1} = b")
-        x0 = lbx[:nx]
-        if not np.array_equal(x0, ubx[:nx]):
+        if not np.array_equal(lbx[:nx], ubx[:nx]):
             raise ValueError("the initial state x_0 must be fixed by its bounds")
-        dyn = a_ext[self._i_dyn]  # (N, nx, nx + nw)
-        P, Q = dyn[:, :, :nx], dyn[:, :, nx:]
-        b = lba[self._gap_rows]  # (N, nx)
-        G, c = self._G, self._c
-        c[0] = x0
-        for k in range(N):
-            G[k + 1] = P[k] @ G[k]
-            G[k + 1, :, k * nw : (k + 1) * nw] += Q[k]
-            c[k + 1] = P[k] @ c[k] - b[k]
-        # Constraint rows of every stage, then the state bounds of stages 1..N.
-        blocks, lower, upper = [], [], []
-        for k in range(N):
-            con = a_ext[self._i_con[k]]  # (ng_k, nx + nw)
-            C, D = con[:, :nx], con[:, nx:]
-            block = C @ G[k]
-            block[:, k * nw : (k + 1) * nw] += D
-            offset = C @ c[k]
-            blocks.append(block)
-            lower.append(self._shift(lba[self._con_rows[k]], offset, -1))
-            upper.append(self._shift(uba[self._con_rows[k]], offset, +1))
-        x_lo = lbx[self._x_cols[1:, None] + np.arange(nx)]
-        x_hi = ubx[self._x_cols[1:, None] + np.arange(nx)]
-        bounded = (x_lo > -self.inf) | (x_hi < self.inf)  # (N, nx)
-        blocks.append(G[1:][bounded])
-        lower.append(self._shift(x_lo[bounded], c[1:][bounded], -1))
-        upper.append(self._shift(x_hi[bounded], c[1:][bounded], +1))
-        A_all = np.concatenate(blocks)
-        lo_all, hi_all = np.concatenate(lower), np.concatenate(upper)
-        # Inputs fixed by their bounds leave the problem; their columns move to the bounds.
-        w_lo, w_hi = lbx[self._w_cols], ubx[self._w_cols]
-        fixed = w_lo == w_hi
-        free = ~fixed
-        if np.any(fixed):
-            moved = A_all[:, fixed] @ w_lo[fixed]
-            lo_all, hi_all = lo_all - moved, hi_all - moved
-        A_free = np.ascontiguousarray(A_all[:, free])
-        blower = np.concatenate([self._inf_map(w_lo[free], -1), lo_all])
-        bupper = np.concatenate([self._inf_map(w_hi[free], +1), hi_all])
-        sense = np.where(blower == bupper, _EQUALITY, _INEQUALITY).astype(np.int32)
-        key = (bounded.tobytes(), fixed.tobytes(), sense.tobytes())
-        if self._model is None or key != self._layout_key:
+        state_cols = self._x_cols[1:, None] + np.arange(nx)
+        bounded = (lbx[state_cols] > -self.inf) | (ubx[state_cols] < self.inf)  # (N, nx)
+        fixed = lbx[self._w_cols] == ubx[self._w_cols]
+        if self._buffers is None or not (
+            np.array_equal(bounded, self._bounded) and np.array_equal(fixed, self._fixed)
+        ):
+            self._allocate(bounded, fixed)
+        b = self._buffers
+        condense(
+            a_ext, lba, uba, lbx, ubx, self._i_dyn, self._gap_rows, self._con_index,
+            self._con_row_ids, self._con_stage, b.state_stage, b.state_component,
+            self._x_cols, self._w_cols, b.position, self.inf, self._G, self._c,
+            b.A, b.lower, b.upper,
+        )  # fmt: skip
+        sense = np.where(b.lower == b.upper, _EQUALITY, _INEQUALITY).astype(np.intc)
+        if self._model is None or not np.array_equal(sense, self._sense):
             self._model = daqp.Model()
             self._model.settings = {"primal_tol": PRIMAL_TOL}
-            self._model.setup(
-                np.diag(self.h_w[free]),
-                self.g_w[free],
-                A_free,
-                bupper,
-                blower,
-                sense,
-            )
-            self._layout_key = key
+            self._model.setup(np.diag(self.h_w[b.free]), self.g_w[b.free], b.A, b.upper,
+                              b.lower, sense)  # fmt: skip
+            self._sense = sense
         else:
-            self._model.update(A=A_free, bupper=bupper, blower=blower)
+            self._model.update(A=b.A, bupper=b.upper, blower=b.lower)
         y, _, exitflag, info = self._model.solve()
         iterations = int(info.get("iterations", 0))
         if exitflag != 1:
             # A failed solve leaves no working set worth starting from.
             self._model = None
             return QpSolution(None, f"qp_failed: daqp exitflag {exitflag}", iterations)
-        v = np.where(fixed, w_lo, 0.0)
-        v[free] = y
+        v = np.where(fixed, lbx[self._w_cols], 0.0)
+        v[b.free] = y
         return QpSolution(v.reshape(N, nw), "ok", iterations)
 
-    def _shift(self, bound: np.ndarray, offset: np.ndarray, side: int) -> np.ndarray:
-        """``bound - offset``, infinite bounds (beyond ``inf``) mapped to ``side * inf``."""
-        infinite = bound <= -self.inf if side < 0 else bound >= self.inf
-        return np.where(infinite, side * np.inf, bound - offset)
+    def _allocate(self, bounded: np.ndarray, fixed: np.ndarray) -> None:
+        """Index lists and output arrays for one pattern of bounded states and fixed inputs."""
+        stage, component = np.nonzero(bounded)
+        free = np.flatnonzero(~fixed)
+        position = np.full(len(fixed), -1, dtype=np.intp)
+        position[free] = np.arange(len(free))
+        rows = len(self._con_row_ids) + len(stage)
+        self._buffers = _Buffers(
+            state_stage=(stage + 1).astype(np.intp),
+            state_component=component.astype(np.intp),
+            free=free.astype(np.intp),
+            position=position,
+            A=np.zeros((rows, len(free))),
+            lower=np.zeros(len(free) + rows),
+            upper=np.zeros(len(free) + rows),
+        )
+        self._bounded, self._fixed = bounded, fixed
+        self._model = None
 
-    def _inf_map(self, bound: np.ndarray, side: int) -> np.ndarray:
-        return self._shift(bound, np.zeros_like(bound), side)
+
+@dataclass(frozen=True)
+class _Buffers:
+    """Index lists and outputs of the condensing for one bound pattern."""
+
+    state_stage: np.ndarray  # (b,) stage 1..N of each bounded state component
+    state_component: np.ndarray  # (b,) its index in x_k
+    free: np.ndarray  # (nv,) inputs (of the stacked v) not fixed by their bounds
+    position: np.ndarray  # (N nw,) column of each input in A, -1 when fixed
+    A: np.ndarray  # (rows, nv) condensed constraint matrix
+    lower: np.ndarray  # (nv + rows,) input bounds, then row bounds
+    upper: np.ndarray  # (nv + rows,)
 
 
 def condensed_solver(

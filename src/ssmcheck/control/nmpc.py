@@ -54,7 +54,8 @@ from ssmcheck.control.capsule_pairs_c import compiled_pairwise_distances
 from ssmcheck.control.linearisation import Linearisation, Lineariser
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.qp_condensed import CondensedDaqp, OcpStructure, condensed_solver
-from ssmcheck.control.ssm_geometry import PairGeometry, pair_geometry
+from ssmcheck.control.row_kernels import ssm_pair_rows
+from ssmcheck.control.ssm_geometry import PairGeometry
 from ssmcheck.human import HumanCapsules, predict
 from ssmcheck.robot.capsules import capsule_labels
 
@@ -240,10 +241,14 @@ class NmpcController:
         N = self.N
         # Predicted human at the N stage instants (constant velocity from the measurement).
         pred = predict(human, t + self.problem.dt * np.arange(N))
-        geometry = pair_geometry(
+        # Pair geometry and the row coefficients n^T J_c, J_c = (1 - sigma) J_p0 + sigma J_p1
+        # (N, R, S, n), in one compiled pass (:mod:`.row_kernels`, = pair_geometry + numpy).
+        geometry, coefficients = ssm_pair_rows(
             lin.capsule_p0[:N],
             lin.capsule_p1[:N],
             self.robot_radius,
+            lin.J_p0[:N],
+            lin.J_p1[:N],
             pred.p0,
             pred.p1,
             pred.radius,
@@ -251,13 +256,8 @@ class NmpcController:
             pred.v1,
             self.problem.ssm,
             self.settings.human_margin,
-            self._distances,
             v_h_floor=pred.growth,
         )
-        # J_c = (1 - sigma) J_p0 + sigma J_p1 per pair; row coefficients n^T J_c (N, R, S, n).
-        sig = geometry.sigma[..., None, None]
-        Jc = (1.0 - sig) * lin.J_p0[:N, :, None] + sig * lin.J_p1[:N, :, None]
-        coefficients = np.einsum("krsa,krsan->krsn", geometry.normal, Jc)
         # Rows per robot capsule, most constraining human capsule first.
         order = np.argsort(geometry.v_max + 1e-9 * geometry.d, axis=-1)
         return _SsmRows(geometry, coefficients, order)

@@ -127,10 +127,12 @@ class _Nlp:
         kin = ca.Function(
             "stage_kinematics", [q_sym], [position, *jac0, *jac1], {"cse": True}
         )  # FK(q) and the endpoint Jacobians of every robot capsule
-        # Parameters: s dynamics (N, 2), then per SSM row (sigma, n_x, n_y, n_z).
+        # Parameters: s dynamics (N, 2); stage-0 SSM rows as numbers (q_0 is fixed: its rows
+        # are linear in u_0), (R S_h, n); later stages per row (sigma, n_x, n_y, n_z).
         self.rows_per_stage = [R * S_h] + [R * self.M] * (N - 1) if S_h else [0] * N
-        n_rows = sum(self.rows_per_stage)
-        par = ca.SX.sym("p", 2 * N + 4 * n_rows)
+        n_later = sum(self.rows_per_stage[1:])
+        rows0 = self.rows_per_stage[0]
+        par = ca.SX.sym("p", 2 * N + rows0 * n + 4 * n_later)
         g_dyn, g_path, g_ssm = [], [], []
         err = []
         stage = [kin(x[k][:n]) for k in range(N + 1)]
@@ -139,12 +141,16 @@ class _Nlp:
             des = ca.vertcat(*[f(s_k) for f in x_des])
             err.append(des - stage[k][0])
         offset = 2 * N
+        if rows0:
+            G0 = ca.reshape(par[offset : offset + rows0 * n], n, rows0).T  # row-major rows
+            g_ssm.append(ca.mtimes(G0, w[0][:n]))
+            offset += rows0 * n
         for k in range(N):
             u, alpha, xi, beta = w[k][:n], w[k][n], w[k][n + 1], w[k][n + 2]
             g_dyn.append(x[k][:n] + p.dt * u - x[k + 1][:n])
             g_dyn.append(par[k] * x[k][n] + par[N + k] * alpha - x[k + 1][n])
             g_path.append(err[k + 1] - beta * err[k])
-            per_capsule = self.rows_per_stage[k] // R if R else 0
+            per_capsule = self.rows_per_stage[k] // R if R and k > 0 else 0
             for i in range(R):
                 J0, J1 = stage[k][1 + i], stage[k][1 + R + i]
                 for _ in range(per_capsule):
@@ -152,8 +158,7 @@ class _Nlp:
                     normal = par[offset + 1 : offset + 4]
                     offset += 4
                     J_c = (1 - sigma) * J0 + sigma * J1
-                    row = ca.dot(normal, ca.mtimes(J_c, u))
-                    g_ssm.append(row - xi if k > 0 else row)
+                    g_ssm.append(ca.dot(normal, ca.mtimes(J_c, u)) - xi)
         g = ca.vertcat(*g_dyn, *g_path, *g_ssm)
         self._n_dyn, self._n_path = N * nx, N * 3
         objective = 0.5 * ca.dot(ca.DM(layout.h) * z, z) + ca.dot(ca.DM(layout.g), z)
@@ -170,13 +175,16 @@ class _Nlp:
         if ssm is None:
             return np.concatenate([ds[:, 0], ds[:, 1]]), np.zeros(0)
         geometry, order = ssm.geometry, ssm.order
-        chunks, bounds = [], []
-        for k in range(N):
-            chosen = order[k] if k == 0 else order[k][:, :M]  # (R, rows per capsule)
+        limits = getattr(ssm, "limits", geometry.v_max)  # the rows' right-hand sides [m/s]
+        first = np.take_along_axis(ssm.coefficients[0], order[0][..., None], axis=1)
+        chunks = [first.ravel()]  # (R, S_h, n) rows of stage 0, as the RTI QP orders them
+        bounds = [np.take_along_axis(limits[0], order[0], axis=1).ravel()]
+        for k in range(1, N):
+            chosen = order[k][:, :M]  # (R, M)
             sigma = np.take_along_axis(geometry.sigma[k], chosen, axis=1)
             normal = np.take_along_axis(geometry.normal[k], chosen[..., None], axis=1)
             chunks.append(np.concatenate([sigma[..., None], normal], axis=-1).ravel())
-            bounds.append(np.take_along_axis(geometry.v_max[k], chosen, axis=1).ravel())
+            bounds.append(np.take_along_axis(limits[k], chosen, axis=1).ravel())
         return np.concatenate([ds[:, 0], ds[:, 1], *chunks]), np.concatenate(bounds)
 
     def bounds(self, s_rhs: np.ndarray, v_max: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

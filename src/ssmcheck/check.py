@@ -65,6 +65,7 @@ __all__ = [
     "run_check",
     "run_gate",
     "run_scenario",
+    "run_sweep_matrix",
     "validate_max_regression",
     "write_baseline",
 ]
@@ -183,6 +184,28 @@ def run_check(
     final = [r for r in results if r is not None]
     write_reports(final, specs, title=f"ssmcheck compliance report: {project.path.name}")
     return final
+
+
+def run_sweep_matrix(
+    project: Project,
+    grid: Path,
+    *,
+    out_dir: Path = Path("reports"),
+    reports: Sequence[str] = (),
+    scheduler: str | None = None,
+) -> list[VerificationResult]:
+    """The gate's matrix from a sweep file: every point of ``grid`` (``ssmcheck.sweep``), run
+    into ``out_dir/sweep``, with the same reports as :func:`run_check` under ``out_dir``."""
+    from ssmcheck.report import parse_report_spec
+    from ssmcheck.sweep import run_sweep
+
+    specs = default_report_specs(Path(out_dir)) + list(reports)
+    for spec in specs:
+        parse_report_spec(spec)
+    outcome = run_sweep(project, grid, out_dir=Path(out_dir) / "sweep", scheduler=scheduler)
+    results = list(outcome.results)
+    write_reports(results, specs, title=f"ssmcheck sweep gate: {Path(grid).name}")
+    return results
 
 
 @dataclass(frozen=True)

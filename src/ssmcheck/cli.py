@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "check": ("check", "Simulate and verify every scenario of a project."),
     "gate": ("check", "check, then compare execution times with the baseline."),
     "demo": ("check", "Run the bundled example project (Panda reel insertion)."),
+    "sweep": ("sweep", "A settings grid over a project's scenarios, on Dask."),
     "simulate": ("simulate", "One closed-loop run against a recorded human."),
     "verify": ("verify", "Independently verify a run file."),
     "trajectory": ("trajectory", "Task trajectories (path + nominal timing)."),

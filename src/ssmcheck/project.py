@@ -40,7 +40,14 @@ from ssmcheck.io.excerpt import excerpt
 from ssmcheck.io.paths import confine, confined_glob
 from ssmcheck.robot.model import JointLimit
 
-__all__ = ["PROJECT_FILE", "Project", "Scenario", "bundled_project_path", "load_project"]
+__all__ = [
+    "PROJECT_FILE",
+    "Project",
+    "Scenario",
+    "bundled_project_path",
+    "load_project",
+    "project_from_document",
+]
 
 PROJECT_FILE = "ssmcheck.yaml"
 ControllerName = Literal["mpc", "scaling", "nominal"]
@@ -183,7 +190,17 @@ def load_project(path: str | Path) -> Project:
     path = Path(path).expanduser().resolve()
     if path.is_dir():
         path = path / PROJECT_FILE
-    data = read_yaml(path)
+    return project_from_document(read_yaml(path), path)
+
+
+def project_from_document(data: object, path: Path) -> Project:
+    """Validate an already-read project document whose relative paths resolve against
+    ``path.parent`` (e.g. the file with overrides applied, as ``ssmcheck sweep`` does).
+
+    Raises:
+        ProjectError: as :func:`load_project`, naming ``path``.
+    """
+    path = Path(path)
     if not isinstance(data, dict):
         raise ProjectError(
             "the project file must be a mapping",

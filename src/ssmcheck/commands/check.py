@@ -12,6 +12,7 @@ from typing import Annotated
 
 import typer
 
+from ssmcheck.commands.sweep import Scheduler
 from ssmcheck.resources import PROJECT_FILE
 
 ProjectArg = Annotated[
@@ -176,8 +177,17 @@ def gate(
     quiet: Quiet = False,
     verbose: Verbose = False,
     as_json: Json = False,
+    sweep: Annotated[
+        Path | None,
+        typer.Option(
+            "--sweep",
+            help="Use the points of this sweep file as the matrix (baseline default: "
+            "reports/baseline.<sweep file stem>.json).",
+        ),
+    ] = None,
+    scheduler: Scheduler = None,
 ) -> None:
-    """check, then compare execution times with the committed baseline.
+    """check (or a sweep, --sweep), then compare execution times with the baseline.
 
     Fails (exit 1) on a non-PASS scenario or an execution time more than --max-regression
     above the baseline; writes gate.md under --out.
@@ -186,6 +196,7 @@ def gate(
     Examples:
       ssmcheck gate ssmcheck.yaml --out reports
       ssmcheck gate --update-baseline      # after an intended change; commit the baseline
+      ssmcheck gate ssmcheck.yaml --sweep sweep.yaml   # every point of a sweep (docs/sweeps.md)
     """
     mode = _mode(quiet, verbose, as_json)
     path = _project_path(project)  # before the library is imported: a wrong folder fails fast
@@ -202,10 +213,18 @@ def gate(
     loaded = load_project(path)
     threshold = loaded.max_regression if max_regression is None else max_regression
     validate_max_regression(threshold)
-    baseline_path = baseline or loaded.folder / "reports" / "baseline.json"
+    name = f"baseline.{sweep.stem}.json" if sweep else "baseline.json"
+    baseline_path = baseline or loaded.folder / "reports" / name
     if not update_baseline:
         read_baseline(baseline_path)  # a missing baseline is an error before any simulation
-    results = _run(loaded, jobs, out, report, mode)
+    if sweep is not None:
+        from ssmcheck.check import run_sweep_matrix
+
+        results = run_sweep_matrix(
+            loaded, sweep, out_dir=out, reports=list(report or []), scheduler=scheduler
+        )
+    else:
+        results = _run(loaded, jobs, out, report, mode)
     outcome = run_gate(
         results,
         baseline_path,

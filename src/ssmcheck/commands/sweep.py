@@ -55,7 +55,15 @@ def sweep(
         int, typer.Option("--progress-every", help="Without a terminal: a line per N points.")
     ] = 10,
 ) -> None:
-    """Simulate + verify every point of a parameter grid; write sweep.parquet and the report."""
+    """Simulate + verify every point of a settings grid; write sweep.parquet and the report.
+
+    Points already complete in --out are not recomputed. Runs on a local Dask process
+    cluster, or on the cluster of --scheduler / $DASK_SCHEDULER_ADDRESS (docs/sweeps.md).
+
+    \b
+    Example:
+      ssmcheck sweep ssmcheck.yaml --grid sweep.yaml --out reports/sweep --workers 2
+    """
     from rich.console import Console
 
     from ssmcheck.commands.check import _project_path

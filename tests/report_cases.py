@@ -19,6 +19,8 @@ from ssmcheck.verify.result import (
 )
 
 UNITS = {
+    "requirements": "",
+    "reaction_time": "s",
     "ssm": "m/s",
     "ssm_between_samples": "m/s",
     "human_unknown_stopped": "rad/s",

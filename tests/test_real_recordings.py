@@ -55,13 +55,13 @@ def _failed(result: VerificationResult) -> set[str]:
 
 def test_handover_passes(tmp_path):
     """Handover recording, default NMPC settings: PASS, every check examined every sample
-    (the continuous-time check every period: one fewer, the last row holds no command)."""
+    (the continuous-time check every period: one fewer, the last row holds no command; the
+    reaction-time and requirement checks the one cell)."""
     r = _run(tmp_path, "handover_0.csv")
     assert r.verdict is Verdict.PASS, r.violations[:5]
     K = r.summary.samples
-    assert all(
-        c.samples_checked == (K - 1 if c.name == "ssm_between_samples" else K) for c in r.checks
-    )
+    expected = {"ssm_between_samples": K - 1, "reaction_time": 1, "requirements": 1}
+    assert all(c.samples_checked == expected.get(c.name, K) for c in r.checks)
 
 
 def test_pickplace_long_gap_is_crossed_causally(tmp_path):

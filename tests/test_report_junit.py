@@ -29,12 +29,17 @@ def _cases(root: ET.Element, scenario: str) -> dict[str, ET.Element]:
 
 
 def test_pass_and_fail_count_scenarios_times_checks():
-    """2 scenarios × 10 checks = 20 test cases; the 2 violated checks are the only failures."""
+    """2 scenarios × every check of CHECKS test cases; the 2 violated checks are the only
+    failures."""
     root = _parse([pass_result(), fail_result()])
     assert root.tag == "testsuites" and root.get("name") == "nightly"
     cases = list(root.iter("testcase"))
     assert len(cases) == 2 * len(CHECKS)
-    assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("20", "2", "0")
+    assert (root.get("tests"), root.get("failures"), root.get("errors")) == (
+        str(2 * len(CHECKS)),
+        "2",
+        "0",
+    )
     assert [s.get("name") for s in root.iter("testsuite")] == ["reel_pass", "reel_fast_human"]
     failed = {(c.get("classname"), c.get("name")) for c in cases if c.find("failure") is not None}
     assert failed == {("reel_fast_human", "ssm"), ("reel_fast_human", "joint_velocity_limits")}
@@ -62,7 +67,11 @@ def test_error_verdict_gives_an_error_per_check():
         error = case.find("error")
         assert error is not None and case.find("failure") is None
         assert error.get("message") == ERROR_MESSAGE
-    assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("10", "0", "10")
+    assert (root.get("tests"), root.get("failures"), root.get("errors")) == (
+        str(len(CHECKS)),
+        "0",
+        str(len(CHECKS)),
+    )
     assert root.find("testsuite/system-out").text == ERROR_MESSAGE
 
 
@@ -99,7 +108,11 @@ def test_incomplete_adds_a_failed_task_complete_case():
     cases = _cases(root, "reel_blocked")
     assert len(cases) == len(CHECKS) + 1
     assert cases["task_complete"].find("failure").get("type") == "incomplete"
-    assert (root.get("tests"), root.get("failures"), root.get("errors")) == ("11", "1", "0")
+    assert (root.get("tests"), root.get("failures"), root.get("errors")) == (
+        str(len(CHECKS) + 1),
+        "1",
+        "0",
+    )
 
 
 def test_suite_counts_match_elements_and_time_is_execution_time():

@@ -11,6 +11,7 @@ from report_cases import error_result, fail_result, pass_result
 
 from ssmcheck.errors import UsageError
 from ssmcheck.report import parse_report_spec, write_reports
+from ssmcheck.verify.result import CHECKS
 
 VALID = "json, markdown (or md), junit, html"
 
@@ -61,7 +62,7 @@ def test_all_formats_written_for_failing_results(tmp_path):
     assert paths == list(specs.values())
     assert json.loads(specs["json"].read_text())["overall_verdict"] == "FAIL"
     assert specs["md"].read_text().startswith("## T: ❌ FAIL")
-    assert len(ET.parse(specs["junit"]).getroot().findall("testsuite/testcase")) == 20
+    assert len(ET.parse(specs["junit"]).getroot().findall("testsuite/testcase")) == 2 * len(CHECKS)
     assert specs["html"].read_text().startswith("<!DOCTYPE html>")
     leftovers = [p.name for p in tmp_path.rglob("*") if p.name.endswith(".tmp")]
     assert leftovers == []

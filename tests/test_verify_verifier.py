@@ -63,15 +63,17 @@ def outcome(result: VerificationResult, name: str):
 def test_clean_run_passes(clean, clean_result):
     """The clean run is PASS: every applicable check examined every sample (the continuous
     check every one of the K - 1 periods: the last row holds no command), no violation, no
-    message; path_orientation is absent for this position task."""
+    message; path_orientation is absent for this position task, requirements for a run
+    verified without a requirement (reaction_time examines the one cell: 1)."""
     r = clean_result
     assert r.verdict is Verdict.PASS, r.violations[:3]
     K = len(clean.table)
-    assert [c.name for c in r.checks] == [c for c in CHECKS if c != "path_orientation"]
+    absent = ("path_orientation", "requirements")
+    assert [c.name for c in r.checks] == [c for c in CHECKS if c not in absent]
     assert all(c.violations == 0 for c in r.checks)
-    assert all(
-        c.samples_checked == (K - 1 if c.name == "ssm_between_samples" else K) for c in r.checks
-    )
+    expected = {"ssm_between_samples": K - 1, "reaction_time": 1}
+    assert all(c.samples_checked == expected.get(c.name, K) for c in r.checks)
+    assert r.basis.startswith("checked against its own declared parameters")
     assert r.violations == () and r.messages == ()
     assert r.summary.samples == K
     assert r.summary.execution_time == pytest.approx(0.30 / SPEED, abs=DT)

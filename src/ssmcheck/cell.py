@@ -6,7 +6,6 @@ pydantic with unknown keys rejected. Every length is in metres, every time in se
 
 from __future__ import annotations
 
-import warnings
 from pathlib import Path
 from typing import Literal
 
@@ -116,9 +115,11 @@ def parse_cell(data: object, source: Path | str) -> CellSettings:
     except ValidationError as error:
         problem, field = describe_validation_error(error)
         raise ProjectError(problem, file=source, field=field) from error
-    message = cell.check_reaction_time()
-    if message:
-        warnings.warn(f"{source}: {message}", stacklevel=2)
+    # T_r too short for latency + period is a failed check of the verifier (reaction_time),
+    # not a warning here; a tolerance above its ceiling is refused (exit 2).
+    from ssmcheck.requirement import check_tolerances
+
+    check_tolerances({"tol_v": cell.ssm.tol_v}, source, "ssm.")
     return cell
 
 

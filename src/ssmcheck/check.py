@@ -108,7 +108,9 @@ def run_scenario(project: Project, scenario: Scenario, run_path: Path) -> Verifi
     )
     try:
         simulate(request, run_path)
-        return verify_run(run_path)
+        from ssmcheck.requirement import requirement_of
+
+        return verify_run(run_path, requirement=requirement_of(project))
     except InputError as error:
         return error_result(run_path, error, scenario.name)
 

@@ -39,16 +39,36 @@ def verify(
     as_json: Annotated[
         bool, typer.Option("--json", help="Print the JSON report on stdout instead of tables.")
     ] = False,
+    project: Annotated[
+        Path | None,
+        typer.Option(
+            "--project",
+            help="Verify against the requirement this project file declares (cell, "
+            "tolerances, robot, limits, capsules, the scenario's human); every field of the "
+            "run's metadata that differs fails the `requirements` check.",
+        ),
+    ] = None,
+    cell: Annotated[
+        Path | None,
+        typer.Option(
+            "--cell",
+            help="Verify against the cell parameters this file declares (SSM constants, "
+            "latency, control period, gaps, base pose, tol_v).",
+        ),
+    ] = None,
 ) -> None:
     """Independently verify a run: eq. (6) on every capsule pair, path, limits, log.
 
     \b
     Example:
-      ssmcheck verify runs/elbow.parquet --report html:reports/elbow.html
+      ssmcheck verify runs/elbow.parquet --project ssmcheck.yaml --report html:elbow.html
+
+    Without --project or --cell the run is checked against its own declared parameters,
+    and every report says so.
     """
     from rich.console import Console
 
-    from ssmcheck.errors import SsmcheckError
+    from ssmcheck.errors import SsmcheckError, UsageError
     from ssmcheck.report import (
         exit_code_for,
         parse_report_spec,
@@ -58,11 +78,26 @@ def verify(
     )
     from ssmcheck.verify import error_result, verify_run
 
+    if project is not None and cell is not None:
+        raise UsageError(
+            "--project and --cell are exclusive",
+            field="--cell",
+            fix="give the project file (it holds the cell) or the cell file, not both",
+        )
     specs = list(report or [])
     for spec in specs:
         parse_report_spec(spec)  # a malformed --report is a usage error before any work
     try:
-        result = verify_run(run, allow_changed_inputs=allow_changed_inputs)
+        from ssmcheck.requirement import requirement_from_cell, requirement_from_project
+
+        requirement = (
+            requirement_from_project(project)
+            if project is not None
+            else requirement_from_cell(cell)
+            if cell is not None
+            else None
+        )
+        result = verify_run(run, allow_changed_inputs=allow_changed_inputs, requirement=requirement)
     except SsmcheckError as error:
         if specs:
             write_reports([error_result(run, error)], specs)

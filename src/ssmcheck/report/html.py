@@ -173,6 +173,9 @@ def _scenario(i: int, r: VerificationResult) -> str:
         f'<p class="note">run {escape(r.run_path)} · controller {escape(r.controller)} · '
         f"verifier verdict {escape(r.verdict.value)}</p>"
     )
+    if r.basis:
+        listing = " · ".join(f"{k} {v}" for k, v in r.parameters)
+        parts.append(f"<p><strong>{escape(r.basis)}</strong>: {escape(listing)}</p>")
     for message in (*r.messages, reported.reason):
         if message:
             parts.append(f'<p class="msg">{escape(message)}</p>')

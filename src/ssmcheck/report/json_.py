@@ -119,6 +119,8 @@ def _scenario(r: VerificationResult) -> dict[str, Any]:
         "verdict": reported.verdict.value,
         "verifier_verdict": r.verdict.value,
         "verdict_reason": reported.reason,
+        "basis": r.basis,
+        "parameters": dict(r.parameters),
         "messages": list(r.messages),
         "inputs": dict(r.inputs),
         "tolerances": {k: _number(v) for k, v in r.tolerances.items()},

@@ -74,6 +74,8 @@ def _scenario_suite(parent: ET.Element, r: VerificationResult) -> tuple[int, int
         ("verifier_verdict", r.verdict.value),
         ("controller", r.controller),
         ("run_path", r.run_path),
+        *((("basis", r.basis),) if r.basis else ()),
+        *((f"parameter.{k}", v) for k, v in r.parameters),
         *((f"input.{role}", path) for role, path in sorted(r.inputs.items())),
     ):
         _sub(props, "property", name=name, value=value)

@@ -72,6 +72,9 @@ def render_markdown(
     if failing:
         lines += ["", "Failing: " + "; ".join(failing)]
     lines.append("")
+    for basis, parameters in dict.fromkeys((r.basis, r.parameters) for r in results if r.basis):
+        listing = " · ".join(f"{k} {v}" for k, v in parameters)
+        lines += [f"**{_inline(basis)}**: {_inline(listing)}", ""]
     if results:
         lines.append(_row(["scenario", "verdict", *(k.label for k in KEY_FIGURES)]))
         lines.append(_row(["---"] * (2 + len(KEY_FIGURES))))

@@ -257,6 +257,9 @@ def print_summary(
         )
         _heading(console, head)
         console.print(Text(f"run: {r.run_path}"))
+        if r.basis:
+            console.print(Text(r.basis, style="bold"))
+            console.print(Text(" · ".join(f"{k} {v}" for k, v in r.parameters)))
         for message in (*r.messages, reported.reason):
             if message:
                 console.print(Text(message, style="yellow"))

@@ -53,6 +53,8 @@ class VerifierInputs:
         tolerances: ``tol_p`` [m], ``tol_o`` [rad], ``tol_v`` [m/s] used by the checks.
         messages: warnings for the result (changed inputs, loose tolerances, ...).
         files: role -> path of every input file used.
+        requirement: the declared requirement (None: the run's own parameters are the bar).
+        mismatches: fields where the run's metadata differs from the requirement.
     """
 
     run: Run
@@ -67,6 +69,8 @@ class VerifierInputs:
     tolerances: dict[str, float]
     messages: tuple[str, ...]
     files: dict[str, str]
+    requirement: Any = None
+    mismatches: tuple = ()
 
 
 class _Checker:
@@ -120,6 +124,12 @@ def _urdf_path(meta: RunMetadata, checker: _Checker) -> Path:
 
 
 def _tolerances(meta: RunMetadata, run_path: Path | None, messages: list[str]) -> dict[str, float]:
+    from ssmcheck.requirement import check_tolerances
+
+    check_tolerances(meta.tolerances, run_path, "metadata.tolerances.")
+    check_tolerances(
+        {"tol_v": meta.cell.get("ssm", {}).get("tol_v")}, run_path, "metadata.cell.ssm."
+    )
     tolerances = dict(DEFAULT_TOLERANCES)
     for key, value in meta.tolerances.items():
         if key not in DEFAULT_TOLERANCES:
@@ -193,12 +203,20 @@ def _compare_limits(meta: RunMetadata, robot: RobotModel, messages: list[str]) -
             )
 
 
-def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInputs:
+def load_inputs(
+    run: Run, *, allow_changed_inputs: bool = False, requirement=None
+) -> VerifierInputs:
     """Reload and check every input of a run.
+
+    With a ``requirement`` (:class:`ssmcheck.requirement.Requirement`), the checks use the
+    requirement's cell, tolerances, robot, base pose, limits, capsules and human options;
+    every field where the run's metadata differs is listed in ``mismatches``. Without one,
+    the run's own declared parameters are used (their tolerances capped).
 
     Args:
         run: the run read by :func:`ssmcheck.sim.run_file.read_run`.
         allow_changed_inputs: turn SHA-256 mismatches into messages instead of errors.
+        requirement: the declared requirement, or None.
 
     Returns:
         The inputs.
@@ -213,6 +231,12 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
 
     meta = run.metadata
     where = run.source
+    mismatches: list = []
+    if requirement is not None:
+        from ssmcheck.requirement import compare
+
+        mismatches = compare(requirement, meta)
+        meta = _as_required(meta, requirement)
     checker = _Checker(where, allow_changed_inputs)
     if not (math.isfinite(meta.dt) and meta.dt > 0):
         raise RunFileError(
@@ -221,7 +245,9 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
             field="metadata.dt",
         )
     try:
-        cell = CellSettings.model_validate(meta.cell)
+        cell = (
+            requirement.cell if requirement is not None else CellSettings.model_validate(meta.cell)
+        )
     except ValidationError as error:
         first = error.errors()[0]
         place = ".".join(str(p) for p in first["loc"])
@@ -229,7 +255,12 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
 
     urdf = _urdf_path(meta, checker)
     capsule_spec: str | Path = "fit"
-    if meta.capsules_file is not None:
+    if requirement is not None and requirement.capsules not in (None, "fit"):
+        capsule_spec = Path(requirement.capsules)
+        checker.files["capsules_file"] = str(capsule_spec)
+    elif requirement is not None and requirement.capsules == "fit":
+        capsule_spec = "fit"
+    elif meta.capsules_file is not None:
         capsule_spec = checker.file("capsules_file", meta.capsules_file)
     try:
         limits = {
@@ -259,9 +290,18 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
             field="metadata.joint_names",
             fix="verify the run against the robot it was made with",
         )
-    labels = _compare_capsules(meta, robot, where)
+    try:
+        labels = _compare_capsules(meta, robot, where)
+    except RunFileError as error:
+        if requirement is None:
+            raise
+        from ssmcheck.requirement import Mismatch
+
+        mismatches.append(Mismatch("capsules", "the requirement's capsules", error.problem))
+        labels = tuple(capsule_labels([c.link for c in robot.capsules]))
     messages = checker.messages
-    _compare_limits(meta, robot, messages)
+    if requirement is None:
+        _compare_limits(meta, robot, messages)
 
     trajectory_path = checker.file("trajectory", meta.trajectory)
     if meta.trajectory_csv is not None:
@@ -285,16 +325,16 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
             field="metadata.human_options",
         ) from error
 
-    tolerances = _tolerances(meta, where, messages)
+    if requirement is not None:
+        tolerances = {**DEFAULT_TOLERANCES, **requirement.tolerances}
+    else:
+        tolerances = _tolerances(meta, where, messages)
     params = cell.ssm.parameters()
     if params.tol_v != tolerances["tol_v"]:
         import dataclasses
 
         params = dataclasses.replace(params, tol_v=tolerances["tol_v"])
-    reaction = cell.check_reaction_time()
-    if reaction:
-        messages.append(reaction)
-    if abs(meta.dt - cell.control_period) > 1e-12:
+    if requirement is None and abs(meta.dt - cell.control_period) > 1e-12:
         messages.append(
             f"the run's dt = {meta.dt:g} s differs from the cell's control period "
             f"{cell.control_period:g} s; the checks use the run's dt"
@@ -312,4 +352,37 @@ def load_inputs(run: Run, *, allow_changed_inputs: bool = False) -> VerifierInpu
         tolerances=tolerances,
         messages=tuple(messages),
         files=dict(checker.files),
+        requirement=requirement,
+        mismatches=tuple(mismatches),
     )
+
+
+def _as_required(meta: RunMetadata, requirement) -> RunMetadata:
+    """The run's metadata with every declared field replaced by the requirement's value (the
+    evidence, ``t``, ``q``, ``u``, and the input files, stay the run's)."""
+    from ssmcheck.requirement import scenario_of
+
+    update: dict[str, Any] = {
+        "cell": requirement.cell.model_dump(mode="json"),
+        "base_pose": requirement.cell.robot_base.matrix().tolist(),
+        "tolerances": dict(requirement.tolerances),
+    }
+    if requirement.joint_limits is not None:
+        update["limit_overrides"] = {
+            joint: {k: float(v) for k, v in vars(limit).items() if v is not None}
+            for joint, limit in requirement.joint_limits.items()
+        }
+    if requirement.robot is not None and requirement.robot != meta.robot:
+        path = Path(requirement.robot)
+        if not path.is_file():
+            from ssmcheck.robot.catalog import NAMED_ROBOTS, named_robot_urdf
+
+            if requirement.robot.lower() in NAMED_ROBOTS:
+                path = Path(named_robot_urdf(requirement.robot)[1])
+        if path.is_file():
+            update["urdf"] = InputFile(path=str(path), sha256=file_sha256(path))
+        update["robot"] = requirement.robot
+    _, entry = scenario_of(requirement, meta)
+    if entry is not None:
+        update["human_options"] = dict(entry[2])
+    return meta.model_copy(update=update)

@@ -22,6 +22,8 @@ class Verdict(StrEnum):
 
 # Check names (stable: they are JUnit test-case names and JSON keys).
 CHECKS: tuple[str, ...] = (
+    "requirements",  # the run's metadata equals the declared requirement (project / cell file)
+    "reaction_time",  # T_r covers sensor latency + one control period (SPEC §3)
     "ssm",  # eq. (6) for every robot capsule x human capsule pair
     "ssm_between_samples",  # eq. (6) at every instant of every period (zero-order hold)
     "human_unknown_stopped",  # human unknown at any instant of a period => robot stopped
@@ -124,3 +126,6 @@ class VerificationResult:
     inputs: dict[str, str] = field(default_factory=dict)  # role -> path
     # tolerances the checks used: tol_p [m], tol_o [rad], tol_v [m/s]
     tolerances: dict[str, float] = field(default_factory=dict)
+    # what the run was checked against, in words (report headers), and its parameters
+    basis: str = ""
+    parameters: tuple[tuple[str, str], ...] = ()

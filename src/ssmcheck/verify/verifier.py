@@ -78,13 +78,18 @@ COMPLETE_TOL = 1e-6  # [m] final s within a micrometre of s_max counts as comple
 MAX_LISTED = 10_000  # violations listed per check (all are counted; the worst is always listed)
 
 
-def verify_run(path: str | Path, *, allow_changed_inputs: bool = False) -> VerificationResult:
+def verify_run(
+    path: str | Path, *, allow_changed_inputs: bool = False, requirement=None
+) -> VerificationResult:
     """Verify a run file against the inputs it names.
 
     Args:
         path: the run (Parquet) written by ``ssmcheck simulate``.
         allow_changed_inputs: accept input files whose SHA-256 differs from the recorded one
             (reported in ``messages``) instead of refusing them.
+        requirement: the declared :class:`~ssmcheck.requirement.Requirement` (from
+            ``--project`` or ``--cell``); None: the run is checked against its own declared
+            parameters, and every report says so.
 
     Returns:
         The verification result (PASS, FAIL or INCOMPLETE).
@@ -101,7 +106,7 @@ def verify_run(path: str | Path, *, allow_changed_inputs: bool = False) -> Verif
             file=path,
             fix="re-create it with `ssmcheck simulate`",
         )
-    inputs = load_inputs(run, allow_changed_inputs=allow_changed_inputs)
+    inputs = load_inputs(run, allow_changed_inputs=allow_changed_inputs, requirement=requirement)
     return verify_loaded(inputs)
 
 
@@ -504,6 +509,7 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     findings.append(between_finding)
 
     findings += _motion_findings(inputs, t, s, s_eval, alpha, q, u, finite, nonfinite)
+    findings += _declared_findings(inputs, dt)
 
     order = {name: i for i, name in enumerate(CHECKS)}
     findings.sort(key=lambda f: order[f.name])
@@ -572,7 +578,70 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
         messages=tuple(messages),
         inputs=dict(inputs.files),
         tolerances=dict(inputs.tolerances),
+        basis=_basis(inputs),
+        parameters=tuple(_parameters(inputs)),
     )
+
+
+def _parameters(inputs: VerifierInputs) -> list[tuple[str, str]]:
+    from ssmcheck.requirement import declared_parameters
+
+    return declared_parameters(inputs.cell.model_dump(mode="json"), inputs.tolerances)
+
+
+def _basis(inputs: VerifierInputs) -> str:
+    """One sentence: what the run was checked against."""
+    if inputs.requirement is not None:
+        return f"checked against the requirement declared in {inputs.requirement.source}"
+    return (
+        "checked against its own declared parameters (the run's metadata), not against a "
+        "project or cell file: pass --project or --cell to verify against the requirement"
+    )
+
+
+def _declared_findings(inputs: VerifierInputs, dt: float) -> list[C.Finding]:
+    """``requirements`` (with a requirement) and ``reaction_time``."""
+    findings = []
+    if inputs.requirement is not None:
+        bad = list(inputs.mismatches)
+        n = len(bad)
+        findings.append(
+            C.Finding(
+                name="requirements",
+                unit="",
+                samples_checked=1,
+                worst_margin=-1.0 if n else 0.0,
+                k=np.zeros(n, dtype=int),
+                value=np.full(n, np.nan),
+                bound=np.full(n, np.nan),
+                link=tuple(m.field for m in bad),
+                human=("",) * n,
+                detail=tuple(m.describe() for m in bad),
+            )
+        )
+    cell = inputs.cell
+    needed = float(cell.sensor_latency) + float(dt)
+    T_r = float(cell.ssm.T_r)
+    short = T_r + 1e-12 < needed
+    findings.append(
+        C.Finding(
+            name="reaction_time",
+            unit="s",
+            samples_checked=1,
+            worst_margin=T_r - needed,
+            k=np.zeros(int(short), dtype=int),
+            value=np.full(int(short), T_r),
+            bound=np.full(int(short), needed),
+            link=("",) * int(short),
+            human=("",) * int(short),
+            detail=(
+                f"T_r = {T_r:g} s does not cover sensor latency {cell.sensor_latency:g} s + "
+                f"one control period {dt:g} s = {needed:g} s",
+            )
+            * int(short),
+        )
+    )
+    return findings
 
 
 def _summary(t, s, alpha, u, finite, ev, path_error, s_max, dt, timing) -> Summary:

@@ -220,3 +220,94 @@ def test_declared_lines_fit_80_columns():
     """Each declared one-line help fits an 80-column `ssmcheck --help` without wrapping."""
     for name, (module, line) in cli.COMMANDS.items():
         assert isinstance(module, str) and len(name) + len(line) <= 70, line
+
+
+@pytest.fixture
+def fake_check(tmp_path, monkeypatch):
+    """A project folder whose `run_check` returns hand-built results (no simulation): one
+    PASS, one FAIL, reported through the real callbacks and report writers."""
+    import shutil
+
+    from report_cases import fail_result, pass_result
+
+    import ssmcheck.check
+    from ssmcheck.report import write_reports
+
+    for sub, name in (
+        ("trajectories", "reel_insertion_panda.yaml"),
+        ("human_traces", "nobody.csv"),
+    ):
+        (tmp_path / sub).mkdir()
+        shutil.copy(REPO / sub / name, tmp_path / sub / name)
+    (tmp_path / "ssmcheck.yaml").write_text(
+        "robot: panda\nscenarios:\n  - trajectories: [trajectories/*.yaml]\n"
+        "    humans: [human_traces/*.csv]\n"
+    )
+
+    def run_check(project, *, jobs=None, out_dir, reports=(), on_result=None):
+        results = [pass_result(), fail_result()]
+        for i, r in enumerate(results, start=1):
+            on_result(r, i, len(results), 1.5 * i)
+        write_reports(results, [f"markdown:{out_dir}/report.md"], title="cell")
+        return results
+
+    monkeypatch.setattr(ssmcheck.check, "run_check", run_check)
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.delenv("GITHUB_ACTIONS", raising=False)
+    monkeypatch.delenv("GITHUB_STEP_SUMMARY", raising=False)
+    return tmp_path
+
+
+def test_check_quiet_prints_one_line_per_scenario(fake_check, monkeypatch, capsys):
+    """--quiet: exactly the scenario lines and the verdict on stdout, nothing on stderr;
+    the exit code follows the FAIL."""
+    code, out, err = run_main(["check", "--quiet"], monkeypatch, capsys)
+    assert code == 1
+    assert out.splitlines() == [
+        "PASS  reel_pass (1.5 s)",
+        "FAIL  reel_fast_human: ssm 3, joint_velocity_limits 1 (3.0 s)",
+        "overall: FAIL  (2 scenario(s): 1 PASS, 1 FAIL) · failing: "
+        "reel_fast_human [ssm 3, joint_velocity_limits 1]",
+    ]
+    assert err == ""
+
+
+def test_check_default_output_progress_and_failing_section(fake_check, monkeypatch, capsys):
+    """Default: a plain progress line per scenario on stderr (with its time); on stdout the
+    FAIL scenario's section but not the PASS one's, then the summary."""
+    code, out, err = run_main(["check"], monkeypatch, capsys)
+    assert code == 1
+    lines = err.splitlines()
+    assert lines[1:] == [
+        "[1/2] PASS  reel_pass (1.5 s)",
+        "[2/2] FAIL  reel_fast_human: ssm 3, joint_velocity_limits 1 (3.0 s)",
+    ]
+    assert "== reel_fast_human  FAIL" in out and "== reel_pass" not in out
+    assert "worst violation per check" in out and "ran in 1.5 s" in out
+
+
+def test_check_json_prints_only_the_report(fake_check, monkeypatch, capsys):
+    """--json: stdout is one JSON document (the report), progress stays on stderr."""
+    import json
+
+    code, out, err = run_main(["check", "--json"], monkeypatch, capsys)
+    assert code == 1
+    document = json.loads(out)
+    assert [s["scenario"] for s in document["scenarios"]] == ["reel_pass", "reel_fast_human"]
+    assert "[2/2] FAIL" in err
+
+
+def test_check_on_github_annotates_and_writes_the_job_summary(fake_check, monkeypatch, capsys):
+    """With GITHUB_ACTIONS=true: an ::error line for the FAIL scenario on stdout and the
+    Markdown report appended to $GITHUB_STEP_SUMMARY."""
+    summary = fake_check / "summary.md"
+    monkeypatch.setenv("GITHUB_ACTIONS", "true")
+    monkeypatch.setenv("GITHUB_STEP_SUMMARY", str(summary))
+    code, out, _ = run_main(["check", "--quiet"], monkeypatch, capsys)
+    assert code == 1
+    errors = [line for line in out.splitlines() if line.startswith("::error ")]
+    assert errors == [
+        "::error file=ssmcheck.yaml,title=ssmcheck FAIL%3A reel_fast_human"
+        "::reel_fast_human: FAIL: ssm 3, joint_velocity_limits 1"
+    ]
+    assert summary.read_text().startswith("## cell: ❌ FAIL")

@@ -73,13 +73,27 @@ def _venv(path: Path, cache: Path) -> dict[str, str]:
 
 @pytest.fixture(scope="module")
 def cell(tmp_path_factory, wheel) -> Path:
-    """A cell repository from `ssmcheck init --ci both` with its baseline recorded."""
+    """A cell repository from `ssmcheck init --ci both` with its baseline recorded.
+
+    Only the "nobody" recording is kept: this test is about installing and running the
+    recipes, not about the controller's verdicts (tested in test_experiments.py and
+    test_gate_scenarios.py), and one scenario keeps it short.
+    """
     root = tmp_path_factory.mktemp("template")
     env = _venv(root / "venv", root / "cache")
     _run(["python", "-m", "pip", "install", "-q", str(wheel)], root, env)
     _run(["ssmcheck", "init", "cell", "--ci", "both"], root, env)
+    (root / "cell" / "human_traces" / "elbow_hinder.csv").unlink()
     _run(["ssmcheck", "gate", "--update-baseline"], root / "cell", env)
     assert (root / "cell" / "reports" / "baseline.json").is_file()
+    # the example project bundled in the wheel loads from site-packages (what `demo` runs)
+    code = (
+        "from ssmcheck.project import load_project; from ssmcheck.resources import example_root;"
+        " p = load_project(example_root() / 'ssmcheck.yaml');"
+        " print(example_root(), len(p.scenarios))"
+    )
+    where, count = _run(["python", "-c", code], root, env).stdout.split()
+    assert where.startswith(str(root / "venv")) and int(count) >= 4
     return root / "cell"
 
 

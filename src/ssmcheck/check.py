@@ -160,8 +160,9 @@ def run_check(
         jobs = min(os.cpu_count() or 1, len(scenarios))
     if jobs < 1:
         raise UsageError(f"--jobs must be >= 1, got {jobs}", field="--jobs")
-    runs = out_dir / "runs"
-    runs.mkdir(parents=True, exist_ok=True)
+    from ssmcheck.io.atomic import check_writable
+
+    runs = check_writable(out_dir / "runs", field="--out")  # read-only or full: exit 2 now
     paths = [runs / f"{s.name}.parquet" for s in scenarios]
     results: list[VerificationResult | None] = [None] * len(scenarios)
     done = 0
@@ -410,11 +411,13 @@ def run_gate(
 
 def render_gate_markdown(outcome: GateOutcome) -> str:
     """A Markdown table of the gate comparison (for a CI job summary)."""
+    from ssmcheck.report.markdown import escape_markdown
+
     result = "passed" if outcome.exit_code == EXIT_OK else "FAILED"
     lines = [
         f"## ssmcheck gate: {result}",
         "",
-        f"Baseline `{outcome.baseline_path}`, allowed execution-time regression "
+        f"Baseline {escape_markdown(outcome.baseline_path)}, allowed execution-time regression "
         f"+{100 * outcome.max_regression:.1f} %.",
         "",
         "| scenario | verdict | execution [s] | baseline [s] | change | gate |",
@@ -422,12 +425,13 @@ def render_gate_markdown(outcome: GateOutcome) -> str:
     ]
     for row in outcome.rows:
         lines.append(
-            f"| {row.scenario} | {row.verdict or '-'} | {_num(row.execution_time)} | "
+            f"| {escape_markdown(row.scenario)} | {row.verdict or '-'} | "
+            f"{_num(row.execution_time)} | "
             f"{_num(row.baseline_time)} | "
             f"{'-' if row.change is None else f'{100 * row.change:+.1f} %'} | {row.status} |"
         )
     if outcome.messages:
-        lines += ["", *[f"- {m}" for m in outcome.messages]]
+        lines += ["", *[f"- {escape_markdown(m)}" for m in outcome.messages]]
     return "\n".join(lines) + "\n"
 
 

@@ -12,7 +12,7 @@ EXIT_OK = 0
 EXIT_VIOLATION = 1
 EXIT_INPUT = 2
 EXIT_INTERNAL = 3
-MAX_FIELD_CHARS = 48  # a field name may come from the user's file (a column, a joint name)
+MAX_FIELD_CHARS = 40  # a field name may come from the user's file (a column, a joint name)
 
 
 class SsmcheckError(Exception):

@@ -74,7 +74,10 @@ def _project_path(project: Path | None) -> Path:
 
 def _run(loaded, jobs, out, reports, mode):
     from ssmcheck.check import run_check
+    from ssmcheck.io.atomic import check_writable
     from ssmcheck.report.progress import CheckOutput
+
+    check_writable(out, field="--out")  # read-only or full: exit 2 before any simulation
 
     output = CheckOutput(mode, project=loaded)
     output.start(out)

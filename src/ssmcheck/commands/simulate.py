@@ -10,6 +10,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from ssmcheck.errors import UsageError
+from ssmcheck.io.excerpt import excerpt
 
 
 def simulate_command(
@@ -53,7 +54,7 @@ def simulate_command(
 
     if controller not in CONTROLLERS:
         raise UsageError(
-            f"unknown controller {controller!r}",
+            f"unknown controller {excerpt(controller)}",
             field="--controller",
             fix=f"use one of {', '.join(CONTROLLERS)}",
         )

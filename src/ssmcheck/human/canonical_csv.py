@@ -101,9 +101,9 @@ def _segments_from_header(header: list[str], file: str | Path) -> tuple[str, ...
             found = cols[i + j] if i + j < len(cols) else None
             if found != want:
                 raise HumanTraceError(
-                    f"column {i + j + 2} is {excerpt(found)}, expected {want!r}"
+                    f"column {i + j + 2} is {excerpt(found)}, expected {excerpt(want)}"
                     if found is not None
-                    else f"header ends after column {i + j + 1}, expected {want!r} next",
+                    else f"header ends after column {i + j + 1}, expected {excerpt(want)} next",
                     file=file,
                     field="header",
                     fix="per segment the columns are "

@@ -21,12 +21,12 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import BinaryIO
 
-from ssmcheck.errors import InputError
+from ssmcheck.errors import UsageError
 
-__all__ = ["OutputError", "write_atomic"]
+__all__ = ["OutputError", "check_writable", "write_atomic"]
 
 
-class OutputError(InputError):
+class OutputError(UsageError):
     """An output file cannot be written (read-only or full folder, missing folder, ...)."""
 
 
@@ -91,6 +91,29 @@ def write_atomic(
             except OSError:
                 pass
     return path
+
+
+def check_writable(folder: str | Path, *, field: str | None = None) -> Path:
+    """Create ``folder`` if needed and prove a file can be created in it (before long work).
+
+    Raises:
+        OutputError: the folder cannot be created or is read-only.
+    """
+    folder = Path(folder)
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".ssmcheck-probe.", dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as failure:
+        reason = failure.strerror or type(failure).__name__
+        raise OutputError(
+            f"cannot write into the output folder ({reason})",
+            file=folder,
+            field=field,
+            fix="choose a writable folder",
+        ) from failure
+    return folder
 
 
 def _fsync_folder(folder: Path) -> None:

@@ -26,7 +26,14 @@ from pathlib import Path
 from ssmcheck.errors import InputError
 from ssmcheck.io.excerpt import excerpt
 
-__all__ = ["SPECIAL_ROOTS", "confine", "confined_glob", "project_roots", "refuse_special"]
+__all__ = [
+    "SPECIAL_ROOTS",
+    "confine",
+    "confined_glob",
+    "project_roots",
+    "refuse_special",
+    "special_reason",
+]
 
 #: Pseudo file systems never read, whatever the roots.
 SPECIAL_ROOTS = (Path("/proc"), Path("/sys"), Path("/dev"))
@@ -37,6 +44,25 @@ def _under(path: Path, root: Path) -> bool:
     return path == root or root in path.parents
 
 
+def special_reason(path: str | Path) -> str | None:
+    """Why ``path`` (symlinks followed) may not be read, or ``None``: under ``/proc``,
+    ``/sys``, ``/dev``; a FIFO, socket or device; a symlink loop. A missing file passes."""
+    path = Path(path)
+    try:
+        real = path.resolve()
+    except (OSError, RuntimeError):
+        return "cannot be resolved (symlink loop?)"
+    if any(_under(real, root) for root in SPECIAL_ROOTS):
+        return f"is a special file ({real.parts[1]})"
+    try:
+        mode = os.stat(real).st_mode
+    except OSError:
+        return None
+    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
+        return "is not a regular file (FIFO, socket or device)"
+    return None
+
+
 def refuse_special(
     path: str | Path,
     *,
@@ -44,33 +70,10 @@ def refuse_special(
     what: str = "file",
     field: str | None = None,
 ) -> None:
-    """Raise ``error`` when ``path`` (symlinks followed) is a special file or under
-    ``/proc``, ``/sys`` or ``/dev``. A missing file passes (the reader reports it)."""
-    path = Path(path)
-    try:
-        real = path.resolve()
-    except (OSError, RuntimeError) as failure:  # symlink loop
-        raise error(
-            f"{what} cannot be resolved (symlink loop?)", file=path, field=field, fix="fix the link"
-        ) from failure
-    if any(_under(real, root) for root in SPECIAL_ROOTS):
-        raise error(
-            f"{what} is a special file ({real.parts[1]})",
-            file=path,
-            field=field,
-            fix="give a regular file in the project",
-        )
-    try:
-        mode = os.stat(real).st_mode
-    except OSError:
-        return
-    if not (stat.S_ISREG(mode) or stat.S_ISDIR(mode)):
-        raise error(
-            f"{what} is not a regular file (FIFO, socket or device)",
-            file=path,
-            field=field,
-            fix="give a regular file",
-        )
+    """Raise ``error`` naming ``path`` when :func:`special_reason` refuses it."""
+    reason = special_reason(path)
+    if reason:
+        raise error(f"{what} {reason}", file=path, field=field, fix="give a regular file")
 
 
 def project_roots(start: str | Path) -> tuple[Path, ...]:
@@ -120,7 +123,9 @@ def confine(
     """
     candidate = (base / Path(value).expanduser()) if value else base
     shown = excerpt(str(value))
-    refuse_special(candidate, error=error, what=what, field=field)
+    reason = special_reason(candidate)
+    if reason:
+        raise error(f"{what} {shown} {reason}", file=file, field=field, fix="give a regular file")
     real = candidate.resolve()
     resolved_roots = [Path(r).resolve() for r in roots]
     if not any(_under(real, root) for root in resolved_roots):

@@ -285,6 +285,10 @@ def _read_yaml(path: Path, text: str) -> dict:
             field=f"line {mark.line + 1}, column {mark.column + 1}",
             fix="keep one of them",
         ) from error
+    except RecursionError as error:  # deeply nested flow collections
+        raise TrajectoryError(
+            "YAML nested too deeply", file=path, fix="flatten the document"
+        ) from error
     except yaml.YAMLError as error:
         mark = getattr(error, "problem_mark", None)
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else None

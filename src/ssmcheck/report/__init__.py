@@ -17,6 +17,7 @@ from typing import NamedTuple
 
 from ssmcheck.errors import UsageError
 from ssmcheck.io.atomic import OutputError, write_atomic
+from ssmcheck.io.excerpt import excerpt
 from ssmcheck.report.html import render_html
 from ssmcheck.report.json_ import render_json
 from ssmcheck.report.junit import render_junit
@@ -75,9 +76,11 @@ def parse_report_spec(spec: str) -> ReportSpec:
     fmt, sep, path = spec.partition(":")
     name = _ALIASES.get(fmt.strip().lower(), fmt.strip().lower())
     if not sep or not path.strip():
-        raise UsageError(f"'{spec}' is not FORMAT:PATH", field=_OPTION, fix=_FIX)
+        raise UsageError(f"{excerpt(spec)} is not FORMAT:PATH", field=_OPTION, fix=_FIX)
     if name not in FORMATS:
-        raise UsageError(f"unknown report format '{fmt}' in '{spec}'", field=_OPTION, fix=_FIX)
+        raise UsageError(
+            f"unknown report format {excerpt(fmt)} in {excerpt(spec)}", field=_OPTION, fix=_FIX
+        )
     return ReportSpec(name, Path(path.strip()))
 
 

@@ -7,8 +7,10 @@ ERROR verdicts and the runs with nobody in the cell. Details live in the JSON an
 
 from __future__ import annotations
 
+import re
 from collections.abc import Sequence
 
+from ssmcheck.io.excerpt import sanitize
 from ssmcheck.report.digest import (
     KEY_FIGURES,
     failure_summary,
@@ -20,7 +22,7 @@ from ssmcheck.report.digest import (
 from ssmcheck.report.overall import overall_verdict, scenario_verdict
 from ssmcheck.verify.result import Verdict, VerificationResult
 
-__all__ = ["render_markdown"]
+__all__ = ["escape_markdown", "render_markdown"]
 
 _ICON = {
     Verdict.PASS: "✅",
@@ -33,14 +35,26 @@ MAX_VIOLATION_ROWS = 20
 """Worst-violation rows shown at most (one per scenario × violated check)."""
 
 
+_MARKUP = re.compile(r"([\\`\[\]<>&|~])")
+
+
+def escape_markdown(text: object) -> str:
+    """User-derived text (file names, messages) as literal Markdown on one line: control
+    characters escaped (:func:`ssmcheck.io.excerpt.sanitize`), and the characters that make
+    links, images, HTML, code or table cells backslash-escaped."""
+    return _MARKUP.sub(r"\\\1", sanitize(text))
+
+
 def _cell(text: str) -> str:
-    """Escape a table cell: pipes and line breaks would break the row."""
-    return text.replace("\\", "\\\\").replace("|", "\\|").replace("\n", " ") or " "
+    """Escape a table cell: pipes, markup and line breaks would break the row."""
+    bold = text.startswith("**") and text.endswith("**") and len(text) > 4
+    inner = escape_markdown(text[2:-2] if bold else text)
+    return (f"**{inner}**" if bold else inner) or " "
 
 
 def _inline(text: str) -> str:
     """Flatten text for one Markdown line."""
-    return text.replace("\n", " ").replace("*", "\\*")
+    return escape_markdown(text).replace("*", "\\*")
 
 
 def _row(cells: Sequence[str]) -> str:

@@ -15,6 +15,7 @@ from pathlib import Path
 
 from rich.text import Text
 
+from ssmcheck.io.excerpt import sanitize
 from ssmcheck.project import Project
 from ssmcheck.report import github
 from ssmcheck.report.json_ import render_json
@@ -43,7 +44,8 @@ class CheckOutput:
         if self.mode == "quiet":
             return
         n = len(self.project.scenarios)
-        self.err.print(Text(f"ssmcheck {self.project.path}: {n} scenario(s) -> {out_dir}"))
+        header = f"ssmcheck {self.project.path}: {n} scenario(s) -> {out_dir}"
+        self.err.print(Text(sanitize(header)))
 
     def progress(self, result: VerificationResult, done: int, total: int, seconds: float) -> None:
         """``[2/4] FAIL name: ssm 12 (8.1 s)`` when a scenario finishes (``run_check`` hook)."""

@@ -3,8 +3,10 @@
 Human text, not a contract: scripts should read the JSON report. Colour follows rich, which
 drops it when not on a terminal and honours ``NO_COLOR``. Every string is printed as plain
 :class:`rich.text.Text`, never as markup, so ``[m]`` in a label or a bracket in a file name
-shows as written. Off a terminal (a CI log, a pipe) :func:`make_console` never wraps a line
-and section rules become plain headings.
+shows as written; control characters of user-derived text (file names, messages) are
+escaped (:func:`ssmcheck.io.excerpt.sanitize`), so no escape sequence reaches the terminal.
+Off a terminal (a CI log, a pipe) :func:`make_console` never wraps a line and section rules
+become plain headings.
 """
 
 from __future__ import annotations
@@ -15,6 +17,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from ssmcheck.io.excerpt import sanitize
 from ssmcheck.report.digest import (
     failure_summary,
     fmt,
@@ -71,7 +74,7 @@ def _seconds(timings: Mapping[str, float] | None, scenario: str) -> str:
 def scenario_line(r: VerificationResult, timings: Mapping[str, float] | None = None) -> Text:
     """``FAIL  name: ssm 12, path_position 3 (8.1 s)``: one scenario on one line."""
     verdict = scenario_verdict(r).verdict
-    text = Text.assemble(_verdict_text(verdict), "  ", (r.scenario, "bold"))
+    text = Text.assemble(_verdict_text(verdict), "  ", (sanitize(r.scenario), "bold"))
     why = failure_summary(r)
     if why:
         text.append(f": {why}")
@@ -92,7 +95,9 @@ def _overall_line(results: Sequence[VerificationResult]) -> Text:
     tally = ", ".join(f"{n} {v.value}" for v, n in ranked)
     text = Text.assemble("overall: ", _verdict_text(overall), f"  ({len(results)} scenario(s)")
     text.append(f": {tally})" if len(counts) > 1 else ")")
-    failing = [f"{r.scenario} [{failure_summary(r)}]" for r in results if failure_summary(r)]
+    failing = [
+        f"{sanitize(r.scenario)} [{failure_summary(r)}]" for r in results if failure_summary(r)
+    ]
     if failing:
         text.append(" · failing: " + "; ".join(failing))
     return text
@@ -211,7 +216,9 @@ def _overview_lines(
     lines = []
     for r in results:
         s = r.summary
-        text = Text.assemble(_verdict_text(scenario_verdict(r).verdict), "  ", (r.scenario, "bold"))
+        text = Text.assemble(
+            _verdict_text(scenario_verdict(r).verdict), "  ", (sanitize(r.scenario), "bold")
+        )
         text.append(f"  {total_violations(r)} violation(s)")
         why = failure_summary(r)
         if why:
@@ -253,16 +260,19 @@ def print_summary(
         if detail == "none" or (detail == "failing" and reported.verdict is Verdict.PASS):
             continue
         head = Text.assemble(
-            (r.scenario, "bold"), "  ", _verdict_text(reported.verdict), f"  ({r.controller})"
+            (sanitize(r.scenario), "bold"),
+            "  ",
+            _verdict_text(reported.verdict),
+            f"  ({r.controller})",
         )
         _heading(console, head)
-        console.print(Text(f"run: {r.run_path}"))
+        console.print(Text(f"run: {sanitize(r.run_path)}"))
         if r.basis:
-            console.print(Text(r.basis, style="bold"))
+            console.print(Text(sanitize(r.basis), style="bold"))
             console.print(Text(" · ".join(f"{k} {v}" for k, v in r.parameters)))
         for message in (*r.messages, reported.reason):
             if message:
-                console.print(Text(message, style="yellow"))
+                console.print(Text(sanitize(message), style="yellow"))
         if reported.verdict is Verdict.INCOMPLETE:
             console.print(Text("the task did not reach the end of the path", style="yellow"))
         for line in _figures_lines(r):

@@ -63,6 +63,7 @@ import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
 
 from ssmcheck.errors import InputError, RobotModelError
+from ssmcheck.io.excerpt import excerpt
 from ssmcheck.io.limits import read_bytes, read_text
 
 if TYPE_CHECKING:
@@ -98,7 +99,7 @@ class Capsule:
             point = np.array(getattr(self, name), dtype=float)
             if point.shape != (3,) or not np.all(np.isfinite(point)):
                 raise RobotModelError(
-                    f"capsule of link {self.link!r}: {name} must be 3 finite numbers [m]",
+                    f"capsule of link {excerpt(self.link)}: {name} must be 3 finite numbers [m]",
                     field=f"capsules.{name}",
                 )
             point.setflags(write=False)
@@ -106,7 +107,8 @@ class Capsule:
         radius = float(self.radius)
         if not (math.isfinite(radius) and radius >= 0.0):
             raise RobotModelError(
-                f"capsule of link {self.link!r}: radius {radius} must be finite and >= 0 [m]",
+                f"capsule of link {excerpt(self.link)}: radius {radius} must be finite and >= 0 "
+                "[m]",
                 field="capsules.radius",
             )
         object.__setattr__(self, "radius", radius)
@@ -314,12 +316,12 @@ def _moving_link_geometry(robot: RobotModel) -> dict[str, list[pin.GeometryObjec
 
 def _geometry_frame(model: pin.Model, obj: pin.GeometryObject) -> pin.Frame:
     if not 0 <= obj.parentFrame < model.nframes:
-        raise RobotModelError(f"collision object {obj.name!r} has no link frame")
+        raise RobotModelError(f"collision object {excerpt(obj.name)} has no link frame")
     frame = model.frames[obj.parentFrame]
     if frame.parentJoint != obj.parentJoint:
         raise RobotModelError(
-            f"collision object {obj.name!r} is attached to joint {obj.parentJoint} but its "
-            f"link {frame.name!r} to joint {frame.parentJoint}"
+            f"collision object {excerpt(obj.name)} is attached to joint {obj.parentJoint} but its "
+            f"link {excerpt(frame.name)} to joint {frame.parentJoint}"
         )
     return frame
 
@@ -374,14 +376,14 @@ def _object_balls(link: str, obj: pin.GeometryObject) -> tuple[np.ndarray, np.nd
         return ends, np.full(2, float(geometry.radius))
     else:
         raise RobotModelError(
-            f"link {link!r}: cannot fit a capsule to collision geometry of type "
+            f"link {excerpt(link)}: cannot fit a capsule to collision geometry of type "
             f"{type(geometry).__name__}",
             field=f"link[{link}].collision",
             fix="give explicit capsules for this link in a capsule YAML file",
         )
     if len(points) == 0:
         raise RobotModelError(
-            f"link {link!r}: collision mesh {obj.meshPath!r} has no vertices",
+            f"link {excerpt(link)}: collision mesh {excerpt(obj.meshPath)} has no vertices",
             field=f"link[{link}].collision",
             fix="check the mesh file or give explicit capsules for this link",
         )
@@ -576,7 +578,7 @@ def _from_link_frame(
     if frame_id >= model.nframes:
         valid = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
         raise RobotModelError(
-            f"unknown link {link!r}",
+            f"unknown link {excerpt(link)}",
             file=source,
             field="capsules.link",
             fix=f"use one of: {', '.join(valid)}",
@@ -613,14 +615,15 @@ def _check_capsule(robot: RobotModel, capsule: Capsule) -> Capsule:
     if frame_id >= model.nframes:
         valid = [f.name for f in model.frames if f.type == pin.FrameType.BODY]
         raise RobotModelError(
-            f"unknown link {capsule.link!r}",
+            f"unknown link {excerpt(capsule.link)}",
             field="capsules.link",
             fix=f"use one of: {', '.join(valid)}",
         )
     expected = model.frames[frame_id].parentJoint
     if capsule.joint_id != expected:
         raise RobotModelError(
-            f"capsule of link {capsule.link!r} has joint_id {capsule.joint_id}, but the link "
+            f"capsule of link {excerpt(capsule.link)} has joint_id {capsule.joint_id}, but the "
+            "link "
             f"moves with joint {expected} ({model.names[expected]})",
             field="capsules.joint_id",
         )
@@ -678,7 +681,7 @@ def resolve_capsules(
                 )
         return tuple(result)
     raise RobotModelError(
-        f"unsupported capsule specification {spec!r}",
+        f"unsupported capsule specification {excerpt(spec)}",
         field="capsules",
         fix='use "fit", a capsule YAML path, a list of capsules, or None',
     )

@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from ssmcheck.errors import RobotModelError
+from ssmcheck.io.excerpt import excerpt
 
 
 @dataclass(frozen=True)
@@ -74,7 +75,7 @@ def named_robot_urdf(name: str) -> tuple[NamedRobot, Path]:
     entry = NAMED_ROBOTS.get(name.lower())
     if entry is None:
         raise RobotModelError(
-            f"unknown robot name {name!r}",
+            f"unknown robot name {excerpt(name)}",
             field="robot",
             fix=f"use one of {', '.join(sorted(NAMED_ROBOTS))} or a path to a .urdf file",
         )

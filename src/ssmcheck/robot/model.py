@@ -131,7 +131,9 @@ def _parse_urdf(urdf_path: Path) -> tuple[str, ET.Element]:
         ) from error
     if root.tag != "robot":
         raise RobotModelError(
-            f"root element is <{root.tag}>, expected <robot>", file=urdf_path, field="robot"
+            f"root element is <{excerpt(root.tag, quote=False)}>, expected <robot>",
+            file=urdf_path,
+            field="robot",
         )
     return text, root
 
@@ -149,14 +151,14 @@ def _prepare_xml(urdf_path: Path, root: ET.Element) -> tuple[str, set[str], set[
         kind = joint.get("type")
         if kind in ("floating", "planar"):
             raise RobotModelError(
-                f"joint {name!r} is {kind}: a floating or mobile base is not supported",
+                f"joint {excerpt(name)} is {kind}: a floating or mobile base is not supported",
                 file=urdf_path,
                 field=f"joint[{name}].type",
                 fix="give a fixed-base arm; place it in the cell with the base pose instead",
             )
         if kind not in ("revolute", "continuous", "prismatic", "fixed"):
             raise RobotModelError(
-                f"joint {name!r} has unknown type {kind!r}",
+                f"joint {excerpt(name)} has unknown type {excerpt(kind)}",
                 file=urdf_path,
                 field=f"joint[{name}].type",
                 fix="use revolute, continuous, prismatic or fixed",
@@ -166,10 +168,11 @@ def _prepare_xml(urdf_path: Path, root: ET.Element) -> tuple[str, set[str], set[
             link = None if element is None else element.get("link")
             if link not in links:
                 raise RobotModelError(
-                    f"joint {name!r} refers to {tag} link {link!r}, which is not defined",
+                    f"joint {excerpt(name)} refers to {tag} link {excerpt(link)}, which is not "
+                    "defined",
                     file=urdf_path,
                     field=f"joint[{name}].{tag}",
-                    fix=f"define <link name={link!r}> or correct the name",
+                    fix=f"define <link name={excerpt(link)}> or correct the name",
                 )
         if joint.find("mimic") is not None:
             mimic.add(name)
@@ -287,7 +290,7 @@ def load_robot(
     if not full_model.existFrame(frame_name):
         valid = [f.name for f in full_model.frames if f.type == pin.FrameType.BODY]
         raise RobotModelError(
-            f"task frame {frame_name!r} does not exist",
+            f"task frame {excerpt(frame_name)} does not exist",
             file=urdf_path,
             field="task_frame",
             fix=f"choose one of: {', '.join(valid)}",
@@ -378,7 +381,7 @@ def _apply_limit_overrides(
     for joint, override in limits.items():
         if joint not in joint_names:
             raise RobotModelError(
-                f"limit override for unknown joint {joint!r}",
+                f"limit override for unknown joint {excerpt(joint)}",
                 field="limits",
                 fix=f"use one of: {', '.join(joint_names)}",
             )
@@ -392,14 +395,14 @@ def _apply_limit_overrides(
     for i, joint in enumerate(joint_names):
         if not q_min[i] < q_max[i]:
             raise RobotModelError(
-                f"joint {joint!r} has lower limit {q_min[i]} >= upper limit {q_max[i]}",
+                f"joint {excerpt(joint)} has lower limit {q_min[i]} >= upper limit {q_max[i]}",
                 file=urdf_path,
                 field=f"joint[{joint}].limit",
                 fix="correct the URDF <limit> or override the limits",
             )
         if not (np.isfinite(qdot_max[i]) and qdot_max[i] > 0):
             raise RobotModelError(
-                f"joint {joint!r} has no usable velocity limit ({qdot_max[i]})",
+                f"joint {excerpt(joint)} has no usable velocity limit ({qdot_max[i]})",
                 file=urdf_path,
                 field=f"joint[{joint}].limit.velocity",
                 fix="set a positive velocity in the URDF <limit> or override it",

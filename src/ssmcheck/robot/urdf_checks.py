@@ -23,7 +23,7 @@ from pathlib import Path
 from ssmcheck.errors import RobotModelError
 from ssmcheck.io.excerpt import excerpt
 from ssmcheck.io.limits import env_name, limit
-from ssmcheck.io.paths import refuse_special
+from ssmcheck.io.paths import special_reason
 
 __all__ = ["check_meshes", "check_numbers"]
 
@@ -119,7 +119,14 @@ def check_meshes(
                     fix="package:// resolves against example-robot-data and the URDF's parent "
                     "folders; other paths against the URDF's folder",
                 )
-            refuse_special(found, error=RobotModelError, what="collision mesh", field=field)
+            reason = special_reason(found)
+            if reason:
+                raise RobotModelError(
+                    f"collision mesh {excerpt(filename)} {reason}",
+                    file=urdf_path,
+                    field=field,
+                    fix="give a regular mesh file in the project",
+                )
             real = found.resolve()
             if not any(real == r or r in real.parents for r in resolved_roots):
                 raise RobotModelError(

@@ -84,7 +84,12 @@ def simulate(
     with ``request.robot``, ``request.limits`` and the cell's base pose, since the run file
     records those — not the object — for the verifier to reload.
     """
+    from ssmcheck.io.atomic import check_writable
+
     cell = request.cell
+    check_writable(Path(output).parent, field="--output")  # before the simulation, not after
+    if planned_csv is not None:
+        check_writable(Path(planned_csv).parent, field="--planned-csv")
     trajectory = load_trajectory(request.trajectory)
     nominal = float(trajectory.timing.nominal_duration)
     timeout = cell.timeout_factor * nominal + 1.0  # [s]

@@ -399,3 +399,29 @@ def test_unreachable_first_pose_is_refused(tmp_path, panda):
     with pytest.raises(TrajectoryError) as raised:
         trajectory.start_configuration(panda)
     assert str(raised.value).startswith(f"{tmp_path / 'task.yaml'}: q0: IK cannot reach")
+
+
+def test_exponent_without_a_dot_is_accepted(tmp_path):
+    """Issue 11: ``sdot_hat: 5e-2`` is 0.05 m/s (YAML 1.2); it was refused as a string.
+    Nominal duration = 0.30 m / 0.05 m/s = 6 s, as with ``0.05``."""
+    path = _write(tmp_path, VALID.replace("sdot_hat: 0.05", "sdot_hat: 5e-2"))
+    assert "sdot_hat: 5e-2" in path.read_text()
+    trajectory = load_trajectory(path)
+    assert trajectory.timing.nominal_duration == pytest.approx(6.0, abs=1e-9)
+
+
+def test_csv_outside_the_folder_is_refused(tmp_path):
+    """Issue 11: ``csv: ../secret.csv`` (or /proc/self/environ) is refused naming the YAML and
+    path.csv; the file outside is never read."""
+    (tmp_path / "secret.csv").write_text("t,x,y,z\n0,0,0,0\n1,1,0,0\n")
+    (tmp_path / "task").mkdir()
+    for reference, message in (
+        ("../secret.csv", "outside the project"),
+        ("/proc/self/environ", "special file"),
+    ):
+        text = CSV_YAML.replace("csv: path.csv", f"csv: {reference}") + "timing:\n  kind: csv\n"
+        path = _write(tmp_path / "task", text)
+        with pytest.raises(TrajectoryError) as info:
+            load_trajectory(path)
+        assert str(info.value).startswith(f"{path}: path.csv: CSV '{reference}'"), info.value
+        assert message in str(info.value)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import re
 
 from report_cases import (
     ERROR_MESSAGE,
@@ -97,3 +98,16 @@ def test_failing_line_names_the_scenarios_and_their_checks():
         "**reel_blocked** (task_complete)"
     ) in text
     assert "Failing:" not in render_markdown([pass_result()])
+
+
+def test_control_characters_and_markup_in_file_names_are_neutralised():
+    """Issue 11: a scenario named after files holding an escape sequence, a newline, an image
+    link and HTML renders literally: no raw control character, no live link or tag."""
+    name = "x\x1b[31m\n![p](http://e.vil/t.png)<img src=x>"
+    r = dataclasses.replace(error_result(), scenario=name, messages=(f"bad {name}",))
+    text = render_markdown([r])
+    assert "\x1b" not in text and "\\x1b" in text
+    assert re.search(r"(?<!\\)[<>\[\]]", text) is None  # every bracket escaped
+    assert "!\\[p\\](http://e.vil/t.png)\\<img src=x\\>" in text
+    row = next(x for x in text.splitlines() if x.startswith("| x"))
+    assert row.count(" | ") == len(_table_rows(text, "scenario")[0]) - 1

@@ -146,3 +146,17 @@ def test_off_a_terminal_long_lines_do_not_wrap(tmp_path):
         assert not console.is_terminal
         console.print(scenario_line(pass_result(name)))
     assert (tmp_path / "log.txt").read_text() == f"PASS  {name}\n"
+
+
+def test_escape_sequences_in_file_names_do_not_reach_the_terminal():
+    """Issue 11: ESC and a newline in a scenario name and a message are shown escaped."""
+    import io
+
+    r = dataclasses.replace(
+        error_result(), scenario="a\x1b]0;owned\x07b", messages=("m\x1b[2Jn\nz",)
+    )
+    buffer = io.StringIO()
+    print_summary([r], Console(file=buffer, width=200, color_system=None))
+    text = buffer.getvalue()
+    assert "\x1b" not in text and "\x07" not in text
+    assert "a\\x1b]0;owned\\x07b" in text and "m\\x1b[2Jn\\x0az" in text

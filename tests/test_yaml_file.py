@@ -30,3 +30,22 @@ def test_missing_file_names_what_it_is(tmp_path):
     path = tmp_path / "nope.yaml"
     with pytest.raises(ProjectError, match=r"nope\.yaml: cannot read transform file \(No such"):
         read_yaml(path, what="transform file")
+
+
+def test_duplicate_key_is_refused_naming_both_lines(tmp_path):
+    """Issue 11: ``robot:`` twice is refused (PyYAML would keep the last one silently)."""
+    path = tmp_path / "ssmcheck.yaml"
+    path.write_text("robot: panda\nscenarios: []\nrobot: ur10\n")
+    with pytest.raises(ProjectError) as info:
+        read_yaml(path)
+    assert str(info.value) == (
+        f"{path}: line 3: duplicated key 'robot' (first at line 1); YAML would keep only the "
+        "last (keep one of them)"
+    )
+
+
+def test_exponent_without_a_dot_is_a_float(tmp_path):
+    """Issue 11: ``5e-2`` and ``1E3`` are floats as in YAML 1.2; quoted they stay strings."""
+    path = tmp_path / "a.yaml"
+    path.write_text("a: 5e-2\nb: -1E3\nc: '5e-2'\nd: 12\n")
+    assert read_yaml(path) == {"a": 0.05, "b": -1000.0, "c": "5e-2", "d": 12}

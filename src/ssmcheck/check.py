@@ -248,12 +248,15 @@ def read_baseline(path: Path) -> dict[str, dict]:
     """
     path = Path(path)
     fix = "create it with `ssmcheck gate --update-baseline`"
+    from ssmcheck.io.limits import read_bytes
+
+    if not path.exists():
+        raise ProjectError("baseline file not found", file=path, fix=fix)
+    raw = read_bytes(path, "json", error=ProjectError, what="baseline")
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError as error:
-        raise ProjectError("baseline file not found", file=path, fix=fix) from error
-    except OSError as error:
-        raise ProjectError(f"cannot read the baseline ({error.strerror})", file=path) from error
+        data = json.loads(raw)
+    except UnicodeDecodeError as error:
+        raise ProjectError("baseline is not UTF-8 text", file=path, fix=fix) from error
     except json.JSONDecodeError as error:
         raise ProjectError(
             f"invalid JSON at line {error.lineno}", file=path, fix=f"repair it or {fix}"

@@ -1006,4 +1006,63 @@ CLI = [
     ),
 ]
 
-CASES: list[Case] = [*TRAJECTORY, *HUMAN, *URDF, *CELL, *PROJECT_CASES, *RUN, *CLI]
+
+# ------------------------------------------------------------------------------ baseline, capsules
+def _gate(p: Path, baseline: str | bytes | None = None, path: str | None = None) -> list[str]:
+    where = path or str(_write(p / "baseline.json", baseline or b""))
+    return ["gate", str(p / "ssmcheck.yaml"), "--baseline", where, "--out", str(p / "out")]
+
+
+def _capsules(p: Path, text: str | None = None, path: str | None = None) -> list[str]:
+    where = path or str(_write(p / "capsules.yaml", text or ""))
+    return ["robot", "inspect", "panda", "--capsules", where]
+
+
+OTHER = [
+    Case(
+        "baseline-dev-zero",
+        "project",
+        lambda p: _gate(p, path="/dev/zero"),
+        needles=("/dev/zero", "special file"),
+    ),
+    Case(
+        "baseline-secret-json",
+        "project",
+        lambda p: _gate(p, f'{{"{SECRET}": [}}'),
+        needles=("baseline.json", "invalid JSON", "--update-baseline"),
+    ),
+    Case(
+        "baseline-not-utf8",
+        "project",
+        lambda p: _gate(p, b"\xff\xfe{}"),
+        needles=("baseline.json", "invalid JSON"),
+    ),
+    Case(
+        "baseline-too-large",
+        "project",
+        lambda p: (os.environ.__setitem__("SSMCHECK_LIMIT_JSON", "1k"), _gate(p, " " * 4096))[1],
+        needles=("baseline.json", "SSMCHECK_LIMIT_JSON"),
+    ),
+    Case(
+        "capsules-proc",
+        "urdf",
+        lambda p: _capsules(p, path="/proc/self/environ"),
+        needles=("/proc/", "special file"),
+    ),
+    Case(
+        "capsules-secret-link",
+        "urdf",
+        lambda p: _capsules(
+            p, f"- {{link: {SECRET}, p0: [0, 0, 0], p1: [0, 0, 0.1], radius: 0.1}}\n"
+        ),
+        needles=("capsules.yaml", "unknown link"),
+    ),
+    Case(
+        "capsules-python-tag",
+        "urdf",
+        lambda p: _capsules(p, "- !!python/object:os.system {}\n"),
+        needles=("capsules.yaml", "not valid YAML"),
+    ),
+]
+
+CASES: list[Case] = [*TRAJECTORY, *HUMAN, *URDF, *CELL, *PROJECT_CASES, *RUN, *CLI, *OTHER]

@@ -37,7 +37,8 @@ LIMITS: dict[str, tuple[int, str, str]] = {
     "trajectory_csv": (64 * _MIB, "bytes", "timed trajectory CSV file"),
     "human": (256 * _MIB, "bytes", "human trace file (canonical CSV or Vicon export)"),
     "urdf": (16 * _MIB, "bytes", "URDF file"),
-    "mesh": (32 * _MIB, "bytes", "one collision mesh file referenced by a URDF"),
+    # 4x the largest collision mesh in example-robot-data (romeo's hands, 3.7 MiB)
+    "mesh": (16 * _MIB, "bytes", "one collision mesh file referenced by a URDF"),
     "run": (1024 * _MIB, "bytes", "run file (Parquet)"),
     "json": (64 * _MIB, "bytes", "baseline or capsule-cache JSON file"),
     "glob_matches": (10_000, "files", "files one project glob may match"),

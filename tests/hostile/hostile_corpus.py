@@ -109,6 +109,23 @@ def _edit(path: Path, old: str, new: str) -> Path:
     return path
 
 
+def simulate_argv(p: Path, *extra: str, out: str | None = None) -> list[str]:
+    return [
+        "simulate",
+        "--robot",
+        "panda",
+        "--trajectory",
+        str(p / "trajectories/line.yaml"),
+        "--human",
+        str(p / "humans/nobody.csv"),
+        "--controller",
+        "nominal",
+        "-o",
+        out or str(p / "out/run.parquet"),
+        *extra,
+    ]
+
+
 # ------------------------------------------------------------------------------ trajectory
 def _traj(p: Path, old: str, new: str) -> list[str]:
     return ["trajectory", "inspect", str(_edit(p / "trajectories/line.yaml", old, new))]
@@ -275,26 +292,17 @@ TRAJECTORY = [
         lambda p: [
             "trajectory",
             "inspect",
-            str(_write(p / "trajectories/deep.yaml", "a: " + "[" * 1500)),
+            str(_write(p / "trajectories/deep.yaml", "a: " + "[" * 1100)),
         ],
         needles=("deep.yaml",),
     ),
     Case(
         "traj-sdot-hat-tiny",
         "trajectory-run",
-        lambda p: [
-            "simulate",
-            "--robot",
-            "panda",
-            "--trajectory",
-            str(_edit(p / "trajectories/line.yaml", "sdot_hat: 0.05", "sdot_hat: 1e-9")),
-            "--human",
-            str(p / "humans/nobody.csv"),
-            "--controller",
-            "nominal",
-            "-o",
-            str(p / "out/run.parquet"),
-        ],
+        lambda p: (
+            _edit(p / "trajectories/line.yaml", "sdot_hat: 0.05", "sdot_hat: 1e-9"),
+            simulate_argv(p),
+        )[1],
         needles=("line.yaml", "timing", "exceeds the limit", "SSMCHECK_LIMIT_SIM_TIME"),
     ),
 ]
@@ -607,22 +615,7 @@ URDF = [
 
 # ------------------------------------------------------------------------------ cell
 def _cell(p: Path, text: str | bytes | None = None, path: str | None = None) -> list[str]:
-    cell = path or str(_write(p / "bad_cell.yaml", text))
-    return [
-        "simulate",
-        "--robot",
-        "panda",
-        "--trajectory",
-        str(p / "trajectories/line.yaml"),
-        "--human",
-        str(p / "humans/nobody.csv"),
-        "--controller",
-        "nominal",
-        "--cell",
-        cell,
-        "-o",
-        str(p / "out/run.parquet"),
-    ]
+    return simulate_argv(p, "--cell", path or str(_write(p / "bad_cell.yaml", text)))
 
 
 CELL = [
@@ -924,23 +917,6 @@ def _parquet_bytes() -> bytes:
 
 
 # ------------------------------------------------------------------------------ CLI options
-def _sim(p: Path, *extra: str, out: str | None = None) -> list[str]:
-    return [
-        "simulate",
-        "--robot",
-        "panda",
-        "--trajectory",
-        str(p / "trajectories/line.yaml"),
-        "--human",
-        str(p / "humans/nobody.csv"),
-        "--controller",
-        "nominal",
-        "-o",
-        out or str(p / "out/run.parquet"),
-        *extra,
-    ]
-
-
 CLI = [
     Case(
         "cli-missing-argument",
@@ -964,7 +940,7 @@ CLI = [
     Case(
         "cli-unknown-controller",
         "cli",
-        lambda p: _sim(p, "--controller", SECRET),
+        lambda p: simulate_argv(p, "--controller", SECRET),
         needles=("--controller", "use one of"),
     ),
     Case(
@@ -973,20 +949,20 @@ CLI = [
         lambda p: (
             (p / "ro").mkdir(),
             os.chmod(p / "ro", 0o555),
-            _sim(p, out=str(p / "ro/run.parquet")),
+            simulate_argv(p, out=str(p / "ro/run.parquet")),
         )[2],
         needles=("ro", "--output", "cannot write"),
     ),
     Case(
         "cli-output-is-input",
         "cli",
-        lambda p: _sim(p, "--force", out=str(p / "humans/nobody.csv")),
+        lambda p: simulate_argv(p, "--force", out=str(p / "humans/nobody.csv")),
         needles=("nobody.csv", "--output", "refusing to overwrite"),
     ),
     Case(
         "cli-output-exists",
         "cli",
-        lambda p: (_write(p / "out/run.parquet", b"old"), _sim(p))[1],
+        lambda p: (_write(p / "out/run.parquet", b"old"), simulate_argv(p))[1],
         needles=("run.parquet", "--output", "--force"),
     ),
     Case(

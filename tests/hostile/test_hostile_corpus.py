@@ -19,7 +19,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from hostile_corpus import CASES, SECRET, Case, build, leaked
+from hostile_corpus import CASES, SECRET, Case, build, leaked, simulate_argv
 
 _LIMIT_VARIABLES = [k for k in os.environ if k.startswith("SSMCHECK_LIMIT_")]
 
@@ -145,19 +145,7 @@ def test_disk_full_while_writing_the_run_file_exits_2_and_leaves_nothing(
 
     monkeypatch.setattr(atomic.os, "fsync", full)
     out_dir = proj / "out"
-    argv = [
-        "simulate",
-        "--robot",
-        "panda",
-        "--trajectory",
-        str(proj / "trajectories/line.yaml"),
-        "--human",
-        str(proj / "humans/nobody.csv"),
-        "--controller",
-        "nominal",
-        "-o",
-        str(out_dir / "run.parquet"),
-    ]
+    argv = simulate_argv(proj, out=str(out_dir / "run.parquet"))
     code, out, err = run_in_process(argv, capfd)
     assert code == 2, err
     lines = [line for line in err.splitlines() if line.strip()]
@@ -173,19 +161,7 @@ def test_short_reaction_time_warning_is_one_line_without_source(tmp_path: Path, 
     (proj / "cell.yaml").write_text("ssm: {T_r: 0.001}\n")
     (proj / "out").mkdir()
     (proj / "out" / "run.parquet").write_bytes(b"old")
-    argv = [
-        "simulate",
-        "--robot",
-        "panda",
-        "--trajectory",
-        str(proj / "trajectories/line.yaml"),
-        "--human",
-        str(proj / "humans/nobody.csv"),
-        "--cell",
-        str(proj / "cell.yaml"),
-        "-o",
-        str(proj / "out" / "run.parquet"),
-    ]
+    argv = simulate_argv(proj, "--cell", str(proj / "cell.yaml"))
     code, out, err = run_in_process(argv, capfd)
     lines = [line for line in err.splitlines() if line.strip()]
     warnings = [line for line in lines if "T_r" in line]

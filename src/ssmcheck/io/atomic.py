@@ -77,12 +77,12 @@ def write_atomic(
         tmp = None
         _fsync_folder(folder)
     except OSError as failure:
-        reason = failure.strerror or type(failure).__name__
-        raise OutputError(
-            f"cannot write the output ({reason})",
-            file=path,
-            field=field,
-            fix="check that the folder exists, is writable and has free space",
+        raise _output_error(
+            failure,
+            "cannot write the output",
+            path,
+            field,
+            "check that the folder exists, is writable and has free space",
         ) from failure
     finally:
         if tmp is not None:
@@ -106,14 +106,21 @@ def check_writable(folder: str | Path, *, field: str | None = None) -> Path:
         os.close(fd)
         os.unlink(probe)
     except OSError as failure:
-        reason = failure.strerror or type(failure).__name__
-        raise OutputError(
-            f"cannot write into the output folder ({reason})",
-            file=folder,
-            field=field,
-            fix="choose a writable folder",
+        raise _output_error(
+            failure,
+            "cannot write into the output folder",
+            folder,
+            field,
+            "choose a writable folder",
         ) from failure
     return folder
+
+
+def _output_error(
+    failure: OSError, problem: str, path: Path, field: str | None, fix: str
+) -> OutputError:
+    reason = failure.strerror or type(failure).__name__
+    return OutputError(f"{problem} ({reason})", file=path, field=field, fix=fix)
 
 
 def _fsync_folder(folder: Path) -> None:

@@ -12,6 +12,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ssmcheck.io.excerpt import sanitize
 from ssmcheck.report.overall import scenario_verdict
 from ssmcheck.verify.result import CHECKS, CheckOutcome, Verdict, VerificationResult, Violation
 
@@ -188,4 +189,4 @@ def failure_summary(r: VerificationResult) -> str:
         parts.append("task_complete")
     if reported.verdict is Verdict.ERROR and not parts:
         parts.append(next((m for m in (*r.messages, reported.reason) if m), "not verified"))
-    return ", ".join(parts)
+    return sanitize(", ".join(parts))  # messages quote file names: no control characters

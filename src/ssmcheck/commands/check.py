@@ -192,8 +192,8 @@ def gate(
 ) -> None:
     """check (or a sweep, --sweep), then compare execution times with the baseline.
 
-    Fails (exit 1) on a non-PASS scenario or an execution time more than --max-regression
-    above the baseline; writes gate.md under --out.
+    Fails (exit 1) on a non-PASS scenario or an execution-time regression beyond the allowed
+    one; writes gate.md under --out.
 
     \b
     Examples:

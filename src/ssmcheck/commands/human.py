@@ -79,10 +79,11 @@ def _xyz(values: tuple[float, float, float] | None) -> str:
 
 
 def _print_summary(summary: TraceSummary, max_gaps: int = 20) -> None:
-    from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    from ssmcheck.console import make_console
+
+    console = make_console()
     table = Table(title=f"human trace {summary.file}", show_header=False)
     table.add_column("property")
     table.add_column("value")

@@ -111,10 +111,11 @@ def inspect(
         typer.echo(json.dumps(summary, indent=2))
         return
 
-    from rich.console import Console
     from rich.table import Table
 
-    console = Console()
+    from ssmcheck.console import make_console
+
+    console = make_console()
     console.print(
         f"[bold]{summary['name']}[/bold]: {summary['dof']} DoF\nURDF: {summary['urdf']}\n"
         f"task frame: [bold]{summary['task_frame']}[/bold] (on {summary['task_frame_joint']})"
@@ -178,8 +179,9 @@ def list_robots(
     if json_output:
         typer.echo(json.dumps(rows, indent=2))
         return
-    from rich.console import Console
     from rich.table import Table
+
+    from ssmcheck.console import make_console
 
     table = Table(title="Named robots")
     for column in ("name", "description", "default task frame", "available"):
@@ -188,4 +190,4 @@ def list_robots(
         table.add_row(
             row["name"], row["description"], row["task_frame"], "yes" if row["available"] else "no"
         )
-    Console().print(table)
+    make_console().print(table)

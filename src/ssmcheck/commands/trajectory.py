@@ -7,10 +7,10 @@ from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
 
+from ssmcheck.console import make_console
 from ssmcheck.path.trajectory_file import inspect_trajectory
 
 app = typer.Typer(
@@ -61,7 +61,7 @@ def _fmt(values: list[float], digits: int = 4) -> str:
 
 
 def _print(summary: dict) -> None:
-    console = Console()
+    console = make_console()
     timing = summary["timing"]
     overview = Table(title=f"trajectory {summary['name']}", show_header=False)
     overview.add_column("property", style="bold")

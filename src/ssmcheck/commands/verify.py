@@ -66,8 +66,7 @@ def verify(
     Without --project or --cell the run is checked against its own declared parameters,
     and every report says so.
     """
-    from rich.console import Console
-
+    from ssmcheck.console import make_console
     from ssmcheck.errors import SsmcheckError, UsageError
     from ssmcheck.report import (
         exit_code_for,
@@ -107,7 +106,7 @@ def verify(
     if as_json:
         typer.echo(render_json([result]), nl=False)
     else:
-        print_summary([result], Console())
+        print_summary([result], make_console())
     # SystemExit, not typer.Exit: under ``app(standalone_mode=False)`` (``ssmcheck.cli.main``)
     # click turns typer.Exit into a return value, which would lose the code.
     raise SystemExit(exit_code_for([result]))

@@ -17,6 +17,7 @@ from rich.console import Console
 from rich.table import Table
 from rich.text import Text
 
+from ssmcheck.console import make_console  # re-exported: reports print through it
 from ssmcheck.io.excerpt import sanitize
 from ssmcheck.report.digest import (
     failure_summary,
@@ -36,7 +37,6 @@ __all__ = [
     "scenario_line",
 ]
 
-_UNWRAPPED_WIDTH = 1000  # [characters] off a terminal: wide enough that no line wraps
 
 VERDICT_STYLE: dict[Verdict, str] = {
     Verdict.PASS: "bold green",
@@ -48,14 +48,6 @@ VERDICT_STYLE: dict[Verdict, str] = {
 
 def _verdict_text(v: Verdict) -> Text:
     return Text(v.value, style=VERDICT_STYLE[v])
-
-
-def make_console(*, stderr: bool = False) -> Console:
-    """A console for stdout (or stderr) that, off a terminal, never wraps or pads lines."""
-    console = Console(stderr=stderr)
-    if console.is_terminal:
-        return console
-    return Console(stderr=stderr, width=_UNWRAPPED_WIDTH, soft_wrap=True)
 
 
 def _heading(console: Console, text: Text) -> None:

@@ -13,8 +13,8 @@ ssmcheck-gate:
   variables:
     SSMCHECK_SPEC: "ssmcheck==0.1.0"
     PIP_CACHE_DIR: "$CI_PROJECT_DIR/.cache/pip"
-  cache:
-    key: "ssmcheck-pip-py3.11-$SSMCHECK_SPEC"
+  cache:  # one key (a git URL in SSMCHECK_SPEC could not be part of it); pip's cache is per file
+    key: ssmcheck-pip-py3.11
     paths:
       - .cache/pip
   script:

@@ -104,6 +104,26 @@ def test_github_job_always_publishes_reports():
     assert "reports/report.md" in upload["with"]["path"]
 
 
+def test_recipes_install_a_pinned_source_with_a_pip_cache():
+    """Both recipes install `$SSMCHECK_SPEC` (a pinned default, overridable as a CI variable),
+    never `pip install -e .`, and cache pip's download folder (issue 12)."""
+    github = yaml.safe_load((CLI / "github-actions.yml").read_text())
+    assert github["env"]["SSMCHECK_SPEC"].startswith("${{ vars.SSMCHECK_SPEC || 'ssmcheck==")
+    steps = github["jobs"]["gate"]["steps"]
+    cache = next(s for s in steps if s.get("uses", "").startswith("actions/cache@"))
+    assert cache["with"]["path"] == ".cache/pip"
+    assert github["env"]["PIP_CACHE_DIR"].endswith("/.cache/pip")
+    assert "${{ env.SSMCHECK_SPEC }}" in cache["with"]["key"]  # a new pin, a new cache
+    gitlab = yaml.safe_load((CLI / "gitlab-ci.yml").read_text())["ssmcheck-gate"]
+    assert gitlab["variables"]["SSMCHECK_SPEC"].startswith("ssmcheck==")
+    assert gitlab["variables"]["PIP_CACHE_DIR"] == "$CI_PROJECT_DIR/.cache/pip"
+    assert gitlab["cache"]["paths"] == [".cache/pip"] and "/" not in gitlab["cache"]["key"]
+    for recipe in ("github-actions.yml", "gitlab-ci.yml"):
+        lines = shell_lines(recipe)
+        assert 'python -m pip install "$SSMCHECK_SPEC"' in lines, recipe
+        assert not any("install -e" in line for line in lines), recipe
+
+
 def test_gitlab_job_publishes_junit_always():
     """The GitLab job declares the JUnit report and keeps artifacts on failure."""
     job = yaml.safe_load((CLI / "gitlab-ci.yml").read_text())["ssmcheck-gate"]

@@ -32,7 +32,7 @@ EXAMPLE_COPIES = (
 """Files of the bundled example copied into a new cell repository (same relative path)."""
 
 GITIGNORE = "# written by ssmcheck check/gate; only the baseline is committed\n"
-GITIGNORE += "/reports/*\n!/reports/baseline.json\n"
+GITIGNORE += "/reports/*\n!/reports/baseline.json\n/.cache/\n"
 PINNED = "ssmcheck==0.1.0"  # the pin written in cli/*.yml; replaced by the running version
 
 

@@ -1,7 +1,7 @@
 """``ssmcheck sweep PROJECT --grid sweep.yaml``: a parameter grid over a project, on Dask.
 
-Exit codes (SPEC §8): 0 every point PASS, 1 a FAIL or INCOMPLETE point, 2 a usage or input
-error (project or sweep file, unreachable scheduler) or an ERROR point, 3 internal error.
+Exit codes (docs/design.md#reports): 0 every point PASS, 1 a FAIL or INCOMPLETE point, 2 a usage
+or input error (project or sweep file, unreachable scheduler) or an ERROR point, 3 internal error.
 """
 
 from __future__ import annotations

@@ -23,7 +23,7 @@ class Verdict(StrEnum):
 # Check names (stable: they are JUnit test-case names and JSON keys).
 CHECKS: tuple[str, ...] = (
     "requirements",  # the run's metadata equals the declared requirement (project / cell file)
-    "reaction_time",  # T_r covers sensor latency + one control period (SPEC §3)
+    "reaction_time",  # T_r covers sensor latency + one control period (docs/design.md#ssm)
     "ssm",  # eq. (6) for every robot capsule x human capsule pair
     "ssm_between_samples",  # eq. (6) at every instant of every period (zero-order hold)
     "human_unknown_stopped",  # human unknown at any instant of a period => robot stopped

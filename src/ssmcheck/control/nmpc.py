@@ -586,6 +586,8 @@ class _QpLayout:
         """Solve; ``(W (N, nw), status)`` with ``W`` None on failure."""
         ctrl = self.ctrl
         n = ctrl.n
+        if ctrl.settings.solver != "ipopt" and ctrl.settings.qp_solver == "daqp":
+            return self._solve_condensed(qp)  # warm from its working set: no primal guess
         z0 = np.zeros(self.nz)
         z0[self._x_cols[:, None] + np.arange(n)] = Q
         z0[self._x_cols + n] = S
@@ -593,8 +595,6 @@ class _QpLayout:
         z0[self._w_cols + n] = A_guess
         if ctrl.settings.solver == "ipopt":
             return self._solve_ipopt(qp, z0)
-        if ctrl.settings.qp_solver == "daqp":
-            return self._solve_condensed(qp)
         call = self._call
         z_fixed = np.zeros(self.nz)
         z_fixed[self._fixed_cols] = qp.lbx[self._fixed_cols]

@@ -72,7 +72,7 @@ def run_closed_loop(
         total_solve += command.solve_time
         rows.append(_row(problem, labels, t, q, s, command))
         q = q + dt * command.u
-        s = problem.next_s(s, command.alpha)
+        s = problem.next_s_fast(s, command.alpha)  # = next_s bit for bit, on floats
         k += 1
         if on_step is not None:
             on_step(s)

@@ -15,14 +15,16 @@ Every ``command`` call is timed around the call: thread CPU time (``time.thread_
 the step costs, independent of other processes on the machine) and wall time. Printed per
 back end: median and p90 of both, the statuses, and the ratio of IPOPT's median CPU time to
 the back end's. ``first call`` is the controller's construction plus its first command
-(numba kernels and compiled linearisation loaded from their disk caches). ``--json`` prints
-one JSON object as the last line::
+(numba kernels and compiled linearisation loaded from their disk caches); the same is
+measured once in a fresh Python process (``fresh_process``). ``--json`` prints one JSON
+object as the last line::
 
     {"default_backend": "daqp", "reference": "ipopt",
      "horizons": {"8": {"daqp": {"median_cpu_ms": ..., "p90_cpu_ms": ...,
                                  "median_wall_ms": ..., "p90_wall_ms": ..., "steps": ...,
                                  "first_call_ms": ...},
-                        "hpipm": {...}, "ipopt": {...}}, ...}}
+                        "hpipm": {...}, "ipopt": {...}}, ...},
+     "fresh_process": {"imports_s": ..., "build_s": ..., "first_command_s": ...}}
 
 Nothing here is asserted; targets (issue 10): median CPU <= 0.5 ms at N = 8, <= 1.5 ms at
 N = 20, >= 30x the IPOPT reference.
@@ -34,6 +36,8 @@ import argparse
 import json
 import os
 import platform
+import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -133,6 +137,40 @@ def _first_call(case, settings: MpcSettings, cls=NmpcController):
     return cls(problem, settings), elapsed
 
 
+_FRESH = """
+import time
+start = time.process_time()
+import sys
+sys.path.insert(0, {bench!r})
+import mpc_step
+from ssmcheck.control.nmpc import MpcSettings, NmpcController
+imported = time.process_time()
+problem, q0, human, cell = mpc_step._case()
+loaded = time.process_time()
+controller = NmpcController(problem, MpcSettings(horizon=8))
+built = time.process_time()
+controller.command(0.0, q0, 0.0, human.measure(0.0, cell.sensor_latency, cell.gaps.policy()))
+done = time.process_time()
+print(imported - start, built - loaded, done - built)
+"""
+
+
+def fresh_process_first_call() -> dict:
+    """CPU time [s], in a new Python process, of the imports, the controller's construction
+    (compiled linearisation and numba kernels loaded from their disk caches) and its first
+    command at N = 8."""
+    script = _FRESH.format(bench=str(Path(__file__).resolve().parent))
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=True
+    )
+    imports, build, first = (float(x) for x in result.stdout.split()[-3:])
+    return {
+        "imports_s": round(imports, 3),
+        "build_s": round(build, 3),
+        "first_command_s": round(first, 3),
+    }
+
+
 def _summary(timed: _Timed, first_call: float) -> dict:
     cpu, wall = np.array(timed.cpu) * 1e3, np.array(timed.wall) * 1e3
     return {
@@ -163,7 +201,13 @@ def main() -> None:
         f"{'N':>3} {'back end':<8} {'CPU med':>8} {'CPU p90':>8} {'wall med':>9} {'wall p90':>9}"
         f" {'steps':>6} {'1st call':>9} {'IPOPT/x':>8}  statuses   [ms]"
     )
+    fresh = fresh_process_first_call()
+    print(
+        f"fresh process, N = 8, CPU: imports {fresh['imports_s']:.2f} s, controller "
+        f"{fresh['build_s']:.2f} s, first command {fresh['first_command_s'] * 1e3:.0f} ms"
+    )
     report: dict = {"default_backend": DEFAULT_BACKEND, "reference": "ipopt", "horizons": {}}
+    report["fresh_process"] = fresh
     for horizon in horizons:
         results: dict[str, dict] = {}
         statuses: dict[str, dict] = {}

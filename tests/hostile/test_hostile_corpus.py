@@ -209,3 +209,22 @@ def test_subprocess_usage_error_is_one_line(tmp_path: Path) -> None:
     done = _subprocess("simulate", "--robot", cwd=tmp_path)
     assert done.returncode == 2
     assert done.stderr.count("\n") == 1 and "--robot" in done.stderr, done.stderr
+
+
+def test_sweep_speed_scale_does_not_copy_a_csv_from_outside(tmp_path: Path) -> None:
+    """A sweep's derived trajectory copies the original's CSV: ``csv: ../../etc/passwd`` (or
+    /proc/self/environ) is refused as load_trajectory refuses it, not copied into the sweep."""
+    from ssmcheck.errors import TrajectoryError
+    from ssmcheck.sweep.speed_scale import scaled_trajectory
+
+    proj = build(tmp_path)
+    bead = proj / "trajectories" / "bead.yaml"
+    original = bead.read_text()
+    for reference, message in (
+        ("../../../../../../etc/passwd", "outside the project"),
+        ("/proc/self/environ", "special file"),
+    ):
+        bead.write_text(original.replace("dispense_bead_panda.csv", reference))
+        with pytest.raises(TrajectoryError, match=message):
+            scaled_trajectory(bead, 2.0, tmp_path / "inputs")
+    assert not (tmp_path / "inputs").exists()

@@ -30,6 +30,7 @@ __all__ = [
     "SPECIAL_ROOTS",
     "confine",
     "confined_glob",
+    "inside",
     "project_roots",
     "refuse_special",
     "special_reason",
@@ -42,6 +43,11 @@ _MAGIC = set("*?[")
 
 def _under(path: Path, root: Path) -> bool:
     return path == root or root in path.parents
+
+
+def inside(path: Path, roots: Sequence[Path]) -> bool:
+    """Whether ``path`` (already resolved) lies in one of ``roots`` (resolved here)."""
+    return any(_under(path, Path(root).resolve()) for root in roots)
 
 
 def special_reason(path: str | Path) -> str | None:
@@ -127,13 +133,12 @@ def confine(
     if reason:
         raise error(f"{what} {shown} {reason}", file=file, field=field, fix="give a regular file")
     real = candidate.resolve()
-    resolved_roots = [Path(r).resolve() for r in roots]
-    if not any(_under(real, root) for root in resolved_roots):
+    if not inside(real, roots):
         raise error(
             f"{what} {shown} is outside the project",
             file=file,
             field=field,
-            fix=f"keep it under {resolved_roots[0]} or list its folder in allow_paths",
+            fix=f"keep it under {Path(roots[0]).resolve()} or list its folder in allow_paths",
         )
     if not real.is_file():
         raise error(
@@ -177,13 +182,12 @@ def confined_glob(
             fix="name the folder before the wildcard",
         )
     folder = (base / Path(*parts[:first])).resolve() if first else base.resolve()
-    resolved_roots = [Path(r).resolve() for r in roots]
-    if not any(_under(folder, root) for root in resolved_roots):
+    if not inside(folder, roots):
         raise error(
             f"glob {shown} reaches outside the project",
             file=file,
             field=field,
-            fix=f"keep globs under {resolved_roots[0]} or list the folder in allow_paths",
+            fix=f"keep globs under {Path(roots[0]).resolve()} or list the folder in allow_paths",
         )
     cap = limit("glob_matches")
     try:

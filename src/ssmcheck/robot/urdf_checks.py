@@ -23,7 +23,7 @@ from pathlib import Path
 from ssmcheck.errors import RobotModelError
 from ssmcheck.io.excerpt import excerpt
 from ssmcheck.io.limits import env_name, limit
-from ssmcheck.io.paths import special_reason
+from ssmcheck.io.paths import inside, special_reason
 
 __all__ = ["check_meshes", "check_numbers"]
 
@@ -103,7 +103,6 @@ def check_meshes(
 ) -> None:
     """Every collision mesh exists inside ``roots``, is a regular file, within the limit."""
     cap = limit("mesh")
-    resolved_roots = [Path(r).resolve() for r in roots]
     for link in root.findall("link"):
         for mesh in link.findall("collision/geometry/mesh"):
             filename = mesh.get("filename", "")
@@ -128,7 +127,7 @@ def check_meshes(
                     fix="give a regular mesh file in the project",
                 )
             real = found.resolve()
-            if not any(real == r or r in real.parents for r in resolved_roots):
+            if not inside(real, roots):
                 raise RobotModelError(
                     f"collision mesh {excerpt(filename)} is outside the project",
                     file=urdf_path,

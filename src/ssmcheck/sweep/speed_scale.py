@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 
 from ssmcheck.errors import TrajectoryError
-from ssmcheck.io import read_text, write_atomic
+from ssmcheck.io import confine, project_roots, read_text, write_atomic
 from ssmcheck.yaml_file import read_yaml
 
 __all__ = ["scaled_trajectory", "write_derived"]
@@ -46,7 +46,15 @@ def scaled_trajectory(
     files: list[tuple[str, str]] = []
     csv_name = derived["path"].get("csv")
     if isinstance(csv_name, str):  # a copy next to the derived YAML: it stays in its folder
-        csv_file = (Path(path).parent / csv_name).resolve()
+        csv_file = confine(  # the original's CSV stays in its project, as load_trajectory asks
+            csv_name,
+            base=Path(path).parent,
+            roots=project_roots(path),
+            file=path,
+            field="path.csv",
+            error=TrajectoryError,
+            what="CSV",
+        )
         text = read_text(csv_file, "trajectory_csv", error=TrajectoryError, what="CSV")
         if timing.get("kind") == "csv":
             text = _scaled_csv(text, scale, csv_file)

@@ -20,6 +20,7 @@ from pydantic import ValidationError
 
 from ssmcheck.cell import CellSettings
 from ssmcheck.errors import RunFileError
+from ssmcheck.io.excerpt import excerpt
 from ssmcheck.robot.capsules import capsule_labels
 from ssmcheck.robot.model import JointLimit, RobotModel, file_sha256, load_robot
 from ssmcheck.sim.run_file import InputFile, Run, RunMetadata
@@ -136,7 +137,7 @@ def _tolerances(meta: RunMetadata, run_path: Path | None, messages: list[str]) -
             continue  # e.g. tol_q of the simulator; the verifier's own are fixed
         if not (math.isfinite(value) and value >= 0):
             raise RunFileError(
-                f"tolerance {key} = {value!r} must be finite and >= 0",
+                f"tolerance {key} = {excerpt(value)} must be finite and >= 0",
                 file=run_path,
                 field=f"metadata.tolerances.{key}",
             )
@@ -181,8 +182,9 @@ def _compare_capsules(
             ) from error
         if not same:
             raise RunFileError(
-                f"capsule {i} (link {entry.get('link')!r}) differs from the refitted capsule "
-                f"of link {capsule.link!r}",
+                f"capsule {i} (link {excerpt(entry.get('link'))}) differs from the refitted "
+                "capsule "
+                f"of link {excerpt(capsule.link)}",
                 file=run_path,
                 field=f"{field}[{i}]",
                 fix=fix,
@@ -309,8 +311,8 @@ def load_inputs(
     trajectory = load_trajectory(trajectory_path)
     if trajectory.task_frame != meta.task_frame:
         raise RunFileError(
-            f"the trajectory's task frame {trajectory.task_frame!r} is not the run's "
-            f"{meta.task_frame!r}",
+            f"the trajectory's task frame {excerpt(trajectory.task_frame)} is not the run's "
+            f"{excerpt(meta.task_frame)}",
             file=where,
             field="metadata.task_frame",
             fix="verify the run against the trajectory it was made with",

@@ -42,6 +42,7 @@ from pathlib import Path
 import numpy as np
 
 from ssmcheck.errors import RunFileError, SsmcheckError
+from ssmcheck.io.excerpt import excerpt
 from ssmcheck.iso15066.ssm import SsmParameters
 from ssmcheck.sim.run_file import Run, read_run, required_columns
 from ssmcheck.verify import checks as C
@@ -558,7 +559,7 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     elif not complete:
         verdict = Verdict.INCOMPLETE
         messages.append(
-            f"task not finished: status {meta.status!r}, final s = {final_s:.6g} m of "
+            f"task not finished: status {excerpt(meta.status)}, final s = {final_s:.6g} m of "
             f"s_max = {s_max:.6g} m"
         )
     else:

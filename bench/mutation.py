@@ -35,6 +35,7 @@ import os
 import re
 import shlex
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -307,14 +308,40 @@ def run(names: list[str], jobs: int) -> tuple[list[Mutant], dict]:
     return all_mutants, info
 
 
+def _dumps(kept: dict) -> str:
+    """JSON with one line per mutant (diffs of a re-run stay readable)."""
+    parts = []
+    for name, rec in kept.items():
+        rows = ",\n".join("  " + json.dumps(m) for m in rec["mutants"])
+        head = f'"info": {json.dumps(rec["info"])}, '
+        head += f'"killed_by_earlier_suite": {rec["killed_by_earlier_suite"]}'
+        parts.append(f'"{name}": {{{head}, "mutants": [\n{rows}\n]}}')
+    return "{\n" + ",\n".join(parts) + "\n}\n"
+
+
 def _record(mutants: list[Mutant], info: dict) -> dict:
-    return {"info": info, "mutants": [dataclasses.asdict(m) for m in mutants]}
+    """A module's run for docs/mutation.json: every mutant the earlier suite did not kill in
+    full, the others (killed by the earlier suite) only counted; ``--list`` re-creates them."""
+    plain = [m for m in mutants if m.outcome != "survived" and not m.new_tests_only]
+    rest = [dataclasses.asdict(m) for m in mutants if m.outcome == "survived" or m.new_tests_only]
+    return {"info": info, "killed_by_earlier_suite": len(plain), "mutants": rest}
 
 
-def load_equivalent() -> dict[str, str]:
-    """Key -> one-line argument of every mutant known to be equivalent."""
+def _load(name: str, record: dict) -> list[Mutant]:
+    """The mutants of a stored run (those only counted come back as bare placeholders)."""
+    bare = Mutant(name, "", -1, 0, "", "", "", outcome="killed")
+    count = record["killed_by_earlier_suite"]
+    return [dataclasses.replace(bare) for _ in range(count)] + [
+        Mutant(**m) for m in record["mutants"]
+    ]
+
+
+def load_equivalent(table: str = "equivalent") -> dict[str, str]:
+    """Key -> one-line argument of every mutant listed in ``table`` of the TOML file:
+    ``equivalent`` (cannot change any result) or ``accepted`` (changes a result, but only
+    towards the truth, so no correct test can kill it; still counted as survived)."""
     data = tomllib.loads(EQUIVALENT.read_text()) if EQUIVALENT.exists() else {}
-    return {e["key"]: e["why"] for e in data.get("equivalent", [])}
+    return {e["key"]: e["why"] for e in data.get(table, [])}
 
 
 def tally(mutants: list[Mutant], equivalent: dict[str, str]) -> dict[str, dict[str, int]]:
@@ -397,18 +424,41 @@ def markdown(mutants: list[Mutant], runs: dict[str, dict], equivalent: dict[str,
         "",
         "## Survivors",
         "",
-        "Each equivalent one with the argument why no test can kill it; any other would be a "
-        "gap in the tests.",
+        "Each with the argument why no test can kill it: *equivalent* (cannot change any "
+        "result) or *not equivalent* but only ever moving a result towards the truth (counted "
+        "as survived); any other would be a gap in the tests.",
         "",
         "| module:line | mutant (`before` -> `after`) | equivalent because |",
         "|---|---|---|",
     ]
+    accepted = load_equivalent("accepted")
+
+    def why(m: Mutant) -> str:
+        if m.key in equivalent:
+            return equivalent[m.key]
+        if m.key in accepted:
+            return f"not equivalent, no correct test can kill it: {accepted[m.key]}"
+        return "**NOT EQUIVALENT: a gap in the tests**"
+
     out += [
-        f"| {m.target}:{m.line} | {_code(m.before)} -> {_code(m.after)} | "
-        f"{equivalent.get(m.key, '**NOT EQUIVALENT: a gap in the tests**')} |"
+        f"| {m.target}:{m.line} | {_code(m.before)} -> {_code(m.after)} | {why(m)} |"
         for m in survivors
     ]
     return "\n".join(out) + "\n"
+
+
+def _write_summary(info: dict, mutants: list[Mutant], names: dict, equivalent: dict) -> int:
+    """Store this run's modules in docs/mutation.json (which keeps the last run of every
+    module) and rewrite docs/mutation.md from all of it."""
+    kept = json.loads(JSON_OUT.read_text()) if JSON_OUT.exists() else {}
+    for name in names:
+        kept[name] = _record([m for m in mutants if m.target == name], info)
+    JSON_OUT.write_text(_dumps(dict(sorted(kept.items()))))
+    runs = {name: kept[name]["info"] for name in TARGETS if name in kept}
+    everything = [m for name in runs for m in _load(name, kept[name])]
+    if everything:
+        MD_OUT.write_text(markdown(everything, runs, equivalent))
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -420,8 +470,15 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
     parser.add_argument("--no-write", action="store_true", help="leave docs/mutation.* alone")
     parser.add_argument("--json", type=Path, help="also write the results there")
+    parser.add_argument(
+        "--summary", action="store_true", help="rewrite docs/mutation.md from docs/mutation.json"
+    )
     args = parser.parse_args(argv)
+    # on SIGTERM unwind normally: restore mutated files, remove the private copies
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(143))
     names = args.module or (list(FAST) if args.fast else list(TARGETS))
+    if args.summary:
+        return _write_summary({}, [], {}, load_equivalent())
     if args.list:
         for name in names:
             for m in enumerate_mutants(name):
@@ -449,14 +506,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.json is not None:
         args.json.write_text(json.dumps(_record(mutants, info), indent=1) + "\n")
     if not args.no_write:
-        # docs/mutation.json keeps the last run of every module; a run replaces its modules
-        kept = json.loads(JSON_OUT.read_text()) if JSON_OUT.exists() else {}
-        for name in names:
-            kept[name] = _record([m for m in mutants if m.target == name], info)
-        JSON_OUT.write_text(json.dumps(dict(sorted(kept.items())), indent=1) + "\n")
-        runs = {name: kept[name]["info"] for name in TARGETS if name in kept}
-        everything = [Mutant(**m) for name in runs for m in kept[name]["mutants"]]
-        MD_OUT.write_text(markdown(everything, runs, equivalent))
+        _write_summary(info, mutants, {name: True for name in names}, equivalent)
     total = {k: sum(r[k] for r in rows.values()) for k in ("mutants", "killed", "equivalent")}
     rate = kill_rate(total)
     print(f"all: {total['mutants']} mutants, kill rate {100 * rate:.1f} % of non-equivalent")

@@ -138,7 +138,10 @@ def _functions(source: str) -> list[tuple[int, int, str]]:
 
 
 def _in_annotation(node) -> bool:
-    """True for a node inside a type annotation or an error/log text (no behaviour there)."""
+    """True for a node inside a type annotation or an error/log text, or a signature's bare
+    ``*`` (no behaviour there)."""
+    if node.type == "operator" and node.parent.type in ("parameters", "lambdef"):
+        return True  # the bare * or / of a signature: not an operation
     child, parent = node, node.parent
     while parent is not None:
         if parent.type in _SKIP_ANCESTORS:

@@ -37,3 +37,17 @@ def test_default_policy_is_the_documented_one():
     ISO 13855 hand speed, and max_bridge = 0.1 s."""
     assert GapPolicy() == GapPolicy(v_h_max=2.0, max_bridge=0.1)
     assert (GapPolicy().v_h_max, GapPolicy().max_bridge) == (2.0, 0.1)
+
+
+@pytest.mark.parametrize("seen", [0, 3])
+def test_a_segment_seen_in_one_end_frame_only_is_bridged_when_short(seen):
+    """Tracked only in the first (or only in the last) of 4 frames at 100 Hz: one gap over the
+    other 3 frames, lasting 0.03 s from/to that observation, bridged under max_bridge 0.1 s
+    (the segment was observed somewhere)."""
+    t = np.arange(4) * 0.01
+    tracked = np.zeros((4, 1), dtype=bool)
+    tracked[seen] = True
+    (gap,) = find_gaps(t, tracked, ("a",), GapPolicy())
+    assert (gap.first_frame, gap.last_frame) == ((1, 3) if seen == 0 else (0, 2))
+    assert gap.duration == pytest.approx(0.03, abs=1e-15)
+    assert gap.bridged

@@ -30,6 +30,7 @@ import concurrent.futures
 import dataclasses
 import datetime
 import difflib
+import hashlib
 import json
 import os
 import re
@@ -66,6 +67,7 @@ class Target:
     module: str  # path from the repository root
     functions: tuple[str, ...] | None  # qualified names to mutate; None: the whole module
     tests: tuple[str, ...]  # earlier tests, run first
+    select: str = ""  # pytest -k expression narrowing the earlier tests to the ones that apply
 
 
 TARGETS = {
@@ -97,7 +99,10 @@ TARGETS = {
     ),
     "gaps": Target("src/ssmcheck/human/gaps.py", None, ("tests/test_human_gaps.py",)),
     "trace": Target(
-        "src/ssmcheck/human/trace.py", ("HumanTrace.sample",), ("tests/test_human_trace.py",)
+        "src/ssmcheck/human/trace.py",
+        ("HumanTrace.sample",),
+        ("tests/test_human_trace.py",),
+        "sample or grace or empty or read_only or predict_needs or mutation",  # calling sample
     ),
 }
 FAST = ("ssm", "checks")
@@ -225,6 +230,8 @@ def _test_command(copy: Path, target: Target, name: str) -> str:
     files = [*target.tests, *([new] if (copy / new).exists() else [])]
     env = f"PYTHONPATH={copy / 'src'}{os.pathsep}{ROOT / 'bench'}"
     pytest = "-m pytest -x -q -p no:cacheprovider -m 'not slow' -p mutation_pytest_plugin"
+    if target.select:
+        pytest += f" -k {shlex.quote(target.select)}"
     return (
         f"env -C {copy} {env} PYTHONHASHSEED=0 PYTHONDONTWRITEBYTECODE=1 "
         f"{shlex.quote(sys.executable)} {pytest} --hypothesis-profile=mutation " + " ".join(files)
@@ -248,10 +255,34 @@ def _baseline(command: str) -> float:
     return time.perf_counter() - start
 
 
-def run(names: list[str], jobs: int) -> tuple[list[Mutant], dict]:
-    """Run every mutant of the targets ``names`` with ``jobs`` private copies."""
+def _source_hash(name: str, root: Path = ROOT) -> str:
+    return hashlib.sha256((root / TARGETS[name].module).read_bytes()).hexdigest()[:16]
+
+
+def _previous(name: str, mutants: list[Mutant]) -> dict[str, Mutant] | None:
+    """The stored outcome of each mutant of ``name`` when docs/mutation.json holds a run of
+    the same source and the same mutants (adding tests cannot revive a killed mutant; the
+    run is deterministic), else None."""
+    kept = json.loads(JSON_OUT.read_text()) if JSON_OUT.exists() else {}
+    record = kept.get(name)
+    if record is None or record["info"].get("source", {}).get(name) != _source_hash(name):
+        return None
+    stored = {m["key"]: Mutant(**m) for m in record["mutants"]}
+    if record["killed_by_earlier_suite"] + len(stored) != len(mutants) or not set(stored) <= {
+        m.key for m in mutants
+    }:
+        return None
+    return stored
+
+
+def run(names: list[str], jobs: int, survivors_only: bool = False) -> tuple[list[Mutant], dict]:
+    """Run every mutant of the targets ``names`` with ``jobs`` private copies.
+
+    With ``survivors_only``, a module whose source and mutants are those of its stored run
+    re-runs only the mutants that survived it; the others keep their stored outcome.
+    """
     all_mutants: list[Mutant] = []
-    info: dict = {"baseline_s": {}, "timeout_s": {}, "wall_s": {}}
+    info: dict = {"baseline_s": {}, "timeout_s": {}, "wall_s": {}, "source": {}, "rerun": {}}
     with tempfile.TemporaryDirectory(prefix="ssmcheck-mutation-") as tmp:
         copies = [Path(tmp) / f"copy{i}" for i in range(jobs)]
         for copy in copies:
@@ -267,11 +298,27 @@ def run(names: list[str], jobs: int) -> tuple[list[Mutant], dict]:
         for name in names:
             target = TARGETS[name]
             mutants = enumerate_mutants(name, copies[0])
+            info["source"][name] = _source_hash(name)
+            stored = _previous(name, mutants) if survivors_only else None
+            todo = mutants
+            if stored is not None:
+                for m in mutants:
+                    old = stored.get(m.key)
+                    if old is None:  # killed by the earlier suite in the stored run
+                        m.outcome = "killed"
+                    elif old.outcome != "survived":
+                        m.outcome, m.killed_by = old.outcome, old.killed_by
+                        m.new_tests_only = old.new_tests_only
+                todo = [m for m in mutants if not m.outcome]
+                info["rerun"][name] = len(todo)
             base = _baseline(_test_command(copies[0], target, name))
             timeout = 3.0 * base + 15.0
             info["baseline_s"][name] = round(base, 2)
             info["timeout_s"][name] = round(timeout, 1)
-            print(f"{name}: {len(mutants)} mutants, tests {base:.1f} s", file=sys.stderr)
+            print(
+                f"{name}: {len(mutants)} mutants, running {len(todo)}, tests {base:.1f} s",
+                file=sys.stderr,
+            )
             free = list(copies)
 
             def one(m: Mutant, target=target, name=name, timeout=timeout, free=free) -> Mutant:
@@ -301,11 +348,11 @@ def run(names: list[str], jobs: int) -> tuple[list[Mutant], dict]:
 
             start = time.perf_counter()
             with concurrent.futures.ThreadPoolExecutor(jobs) as pool:
-                for i, m in enumerate(pool.map(one, mutants), 1):
+                for i, m in enumerate(pool.map(one, todo), 1):
                     note = f"  SURVIVED line {m.line}: {m.after}" if m.outcome == "survived" else ""
-                    if note or i % 50 == 0 or i == len(mutants):
+                    if note or i % 50 == 0 or i == len(todo):
                         elapsed = time.perf_counter() - start
-                        print(f"  {name} {i}/{len(mutants)} {elapsed:.0f} s{note}", file=sys.stderr)
+                        print(f"  {name} {i}/{len(todo)} {elapsed:.0f} s{note}", file=sys.stderr)
             info["wall_s"][name] = round(time.perf_counter() - start, 1)
             all_mutants += mutants
     return all_mutants, info
@@ -471,6 +518,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--jobs", type=int, default=1, help="parallel private copies")
     parser.add_argument("--min-rate", type=float, default=0.95)
     parser.add_argument("--list", action="store_true", help="list the mutants, run nothing")
+    parser.add_argument(
+        "--survivors",
+        action="store_true",
+        help="re-run only the survivors of a module's stored run (same source, same mutants)",
+    )
     parser.add_argument("--no-write", action="store_true", help="leave docs/mutation.* alone")
     parser.add_argument("--json", type=Path, help="also write the results there")
     parser.add_argument(
@@ -488,7 +540,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"{m.target}:{m.line} {m.operator}: {m.after}\n    key = {m.key!r}")
         return 0
     start = time.perf_counter()
-    mutants, info = run(names, args.jobs)
+    mutants, info = run(names, args.jobs, args.survivors)
     equivalent = load_equivalent()
     info.update(
         date=datetime.date.today().isoformat(),

@@ -188,7 +188,7 @@ def test_s_beyond_s_max_by_less_than_tolerance_passes():
 def test_non_finite_rows_break_the_backward_pair():
     """A step back across a non-finite row is not judged (either neighbour unknown), nor the
     row itself; a step back between two finite rows is; samples_checked counts finite rows."""
-    s = np.array([0.5, 0.1, 0.4, 0.2])
+    s = np.array([0.5, 0.9, 0.4, 0.2])  # s is finite in row 1 (another column is not)
     finite = np.array([True, False, True, True])
     f = C.s_monotonic(s, 1.0, finite)
     assert list(f.k) == [3]
@@ -238,6 +238,23 @@ def _log_case(k=4, n=2, dt=0.01, seed=0):
 
 def _log(t, s, alpha, q, u, cand, dt, nonfinite=()):
     return C.log_consistency(t, s, alpha, q, u, cand, dt, list(nonfinite), ("j0", "j1"))
+
+
+@pytest.mark.parametrize("which", ["t", "s", "q"])
+def test_worst_log_margin_is_that_of_the_largest_residual(which):
+    """A residual of 0.6e-9 (within tolerance) in the time step, in s or in q sets the worst
+    margin to 1e-9 - 0.6e-9 = 0.4e-9, whichever of the three it is in."""
+    t, s, alpha, q, u, cand, dt = _log_case()
+    t, q, cand = t.copy(), q.copy(), cand.copy()
+    if which == "t":
+        t[2:] += 0.6e-9
+    elif which == "s":
+        cand[1, 0] += 0.6e-9
+    else:
+        q[2:, 0] += 0.6e-9
+    f = _log(t, s, alpha, q, u, cand, dt)
+    assert f.k.size == 0
+    assert f.worst_margin == pytest.approx(0.4e-9, abs=2e-17)
 
 
 def test_consistent_log_has_no_violation_and_positive_margin():

@@ -97,6 +97,10 @@ TARGETS = {
         ),
         ("tests/test_verify_verifier.py",),
     ),
+    "between": Target(
+        "src/ssmcheck/verify/between.py", None, ("tests/test_verify_between.py",)
+    ),  # ssm_between_samples, the continuous-time check
+    "fk": Target("src/ssmcheck/verify/fk.py", None, ("tests/test_verify_kinematics.py",)),
     "gaps": Target("src/ssmcheck/human/gaps.py", None, ("tests/test_human_gaps.py",)),
     "trace": Target(
         "src/ssmcheck/human/trace.py",
@@ -256,7 +260,15 @@ def _baseline(command: str) -> float:
 
 
 def _source_hash(name: str, root: Path = ROOT) -> str:
-    return hashlib.sha256((root / TARGETS[name].module).read_bytes()).hexdigest()[:16]
+    """Hash of the module's code: its syntax tree without docstrings (comments, docstrings
+    and line numbers do not change what a mutant does)."""
+    tree = ast.parse((root / TARGETS[name].module).read_text())
+    for node in ast.walk(tree):
+        body = getattr(node, "body", None)
+        if isinstance(body, list) and body and isinstance(body[0], ast.Expr):
+            if isinstance(body[0].value, ast.Constant) and isinstance(body[0].value.value, str):
+                node.body = body[1:]
+    return hashlib.sha256(ast.dump(tree).encode()).hexdigest()[:16]
 
 
 def _previous(name: str, mutants: list[Mutant]) -> dict[str, Mutant] | None:
@@ -457,6 +469,9 @@ def markdown(mutants: list[Mutant], runs: dict[str, dict], equivalent: dict[str,
             f"| {name} | {info['date']} | `{info['commit']}` | {info['cosmic_ray']} | "
             f"{info['jobs']} | {info['baseline_s'][name]} | {info['wall_s'][name]:.0f} |"
         )
+    missing = [f"`{t.module}`" for name, t in TARGETS.items() if name not in runs]
+    if missing:
+        out += ["", f"Not run yet (no results above): {', '.join(missing)}."]
     newly = [m for m in mutants if m.new_tests_only]
     out += [
         "",

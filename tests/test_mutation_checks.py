@@ -335,3 +335,54 @@ def test_single_sample_log_checks_only_alpha():
         np.zeros((1, 1)), 0.01, [], ("j0", "j1"),
     )  # fmt: skip
     assert list(f.k) == [0] and f.worst_margin == pytest.approx(TOL - 1.0)
+
+
+def test_human_becoming_unknown_inside_a_period_needs_the_held_command_to_stop():
+    """Known at sample 1 but unknown from t = 0.013 s (onset inside period 1): the command
+    held from sample 1 must be a stop, so u = 0.2 there violates (and the detail says from
+    when); a stopped command with alpha = 0 passes; without onset only unknown samples count."""
+    u = np.array([[0.0], [0.2], [0.0], [0.0]])
+    alpha = np.array([1.0, 0.0, 0.0, 0.0])
+    known = np.array([True, True, False, True])
+    onset = np.array([np.nan, 0.013, np.nan, np.nan])
+    f = C.human_unknown_stopped(u, alpha, known, np.ones(4, bool), onset)
+    assert list(f.k) == [1] and "0.013" in f.detail[0]
+    assert f.worst_margin == pytest.approx(TOL - 0.2)
+    u[1] = 0.0
+    assert C.human_unknown_stopped(u, alpha, known, np.ones(4, bool), onset).k.size == 0
+    alpha[1] = 0.3
+    assert list(C.human_unknown_stopped(u, alpha, known, np.ones(4, bool), onset).k) == [1]
+    assert C.human_unknown_stopped(u, alpha, known, np.ones(4, bool)).k.size == 0
+
+
+def test_every_tolerance_is_inclusive():
+    """A value exactly at its tolerance passes, in every check (``value <= bound``): joint
+    speed ``|u| = qdot_max + 1e-9``, joint position 1e-9 past either limit, a step back of s of
+    exactly 1e-9 m and ``s = -1e-9`` m, ``max |u| = STOP_TOL`` with the human unknown, log
+    residuals of exactly 1e-9 in t, q and s, and ``alpha = -1e-9``. (Values chosen so the
+    residuals are exactly the tolerance in floating point.)"""
+    one = np.ones(1, bool)
+    qmax = np.array([1.0])
+    assert C.joint_velocity_limits(np.array([[-(1.0 + TOL)]]), qmax, one, ("j",)).k.size == 0
+    q, zero = np.array([[TOL]]), np.zeros(1)
+    assert C.joint_position_limits(q, -qmax, zero, one, ("j",)).k.size == 0
+    assert C.joint_position_limits(-q, zero, qmax, one, ("j",)).k.size == 0
+    assert C.s_monotonic(np.array([TOL, 0.0]), 1.0, np.ones(2, bool)).k.size == 0
+    assert C.s_monotonic(np.array([-TOL]), 1.0, one).k.size == 0
+    u = np.array([[-C.STOP_TOL]])
+    assert C.human_unknown_stopped(u, np.zeros(1), ~one, one).k.size == 0
+    f = C.log_consistency(
+        np.array([0.0, 2e-9]), np.array([0.0, TOL]), np.array([1.0, -TOL]),
+        np.array([[0.0], [TOL]]), np.zeros((2, 1)), np.zeros((2, 1)), 1e-9, [], ("j",),
+    )  # fmt: skip
+    assert f.k.size == 0 and f.worst_margin == 0.0
+
+
+def test_a_two_sample_log_is_checked():
+    """The steps are checked from two samples on: a q step off by 1e-6 rad in a two-sample
+    log is a violation at sample 1."""
+    f = C.log_consistency(
+        np.array([0.0, 0.01]), np.zeros(2), np.ones(2), np.array([[0.0], [1e-6]]),
+        np.zeros((2, 1)), np.zeros((2, 1)), 0.01, [], ("j",),
+    )  # fmt: skip
+    assert list(f.k) == [1] and f.link == ("j",)

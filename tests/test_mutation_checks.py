@@ -386,3 +386,34 @@ def test_a_two_sample_log_is_checked():
         np.zeros((2, 1)), np.zeros((2, 1)), 0.01, [], ("j",),
     )  # fmt: skip
     assert list(f.k) == [1] and f.link == ("j",)
+
+
+def test_rotation_angle_broadcasts_over_leading_axes():
+    """``rotation_angle`` takes (..., 3, 3): on a (2, 5) batch it equals scipy's rotation
+    angle of ``R_des^T R`` element by element, and a single pair gives a scalar."""
+    from scipy.spatial.transform import Rotation
+
+    a = Rotation.random(10, random_state=4)
+    b = Rotation.random(10, random_state=5)
+    expected = (a.inv() * b).magnitude().reshape(2, 5)
+    got = C.rotation_angle(a.as_matrix().reshape(2, 5, 3, 3), b.as_matrix().reshape(2, 5, 3, 3))
+    np.testing.assert_allclose(got, expected, atol=1e-12)
+    assert np.ndim(C.rotation_angle(a.as_matrix()[0], b.as_matrix()[0])) == 0
+
+
+def test_a_finding_without_violations_lists_none():
+    """A Finding given only its name, unit, count and margin has no violation: empty k (int),
+    value and bound, and no labels."""
+    f = C.Finding(name="ssm", unit="m/s", samples_checked=3, worst_margin=0.1)
+    assert f.k.shape == f.value.shape == f.bound.shape == (0,)
+    assert f.k.dtype.kind == "i"
+    assert f.link == f.human == f.detail == ()
+
+
+def test_stop_check_of_a_robot_without_joints_looks_at_alpha():
+    """A robot with no joint commands (u of shape (K, 0)) is stopped in u; with the human
+    unknown only alpha != 0 violates, with value 0."""
+    f = C.human_unknown_stopped(
+        np.zeros((3, 0)), np.array([0.0, 0.5, 0.0]), np.zeros(3, bool), np.ones(3, bool)
+    )
+    assert list(f.k) == [1] and f.value.tolist() == [0.0]

@@ -7,7 +7,10 @@ grid of ``T_r`` values giving ``--points`` points. For each worker count it star
 verifier on every worker (warm-up, not timed), then times the submission of all points to the
 last result (wall clock), and reads each worker's resident memory afterwards. Reported:
 points/s per worker count (median of ``--repeats``), scaling efficiency
-``rate(2) / (2 rate(1))``, CPU seconds per point, and memory per worker [MiB].
+``rate(2) / (2 rate(1))``, CPU seconds per point (worker process CPU time, which other load
+on the machine does not inflate), the CPU-bound rate ``workers / CPU s per point`` (what the
+workers would reach on cores of their own), and memory per worker [MiB]. The load average at
+the start is printed: above the core count, the wall-clock rates measure the contention.
 
     .venv/bin/python bench/sweep.py [--points 8] [--repeats 1]
 
@@ -17,6 +20,7 @@ On a shared machine the 2-worker figure depends on what else runs: compare withi
 from __future__ import annotations
 
 import argparse
+import os
 import statistics
 import sys
 import tempfile
@@ -74,20 +78,28 @@ def main() -> None:
         values = ", ".join(f"{0.15 + 0.01 * i:.2f}" for i in range(max(1, args.points // 2)))
         grid = load_grid(make_grid(folder, f"grid: {{cell.ssm.T_r: [{values}]}}\n"))
         tasks = build_points(project, grid, folder / "inputs")
-        print(f"{len(tasks)} points (0.6 s runs, 61 samples, NMPC), {args.repeats} repeat(s)")
+        load = os.getloadavg()[0]
+        print(
+            f"{len(tasks)} points (0.6 s runs, 61 samples, NMPC), {args.repeats} repeat(s); "
+            f"load average {load:.1f} on {os.cpu_count()} cores"
+        )
         rates: dict[int, list[float]] = {1: [], 2: []}
+        cpus: dict[int, list[float]] = {1: [], 2: []}
         for _ in range(args.repeats):
             for workers in (1, 2):
                 rate, cpu, memory = measure(tasks, workers, folder)
                 rates[workers].append(rate)
+                cpus[workers].append(cpu)
                 print(
-                    f"  {workers} worker(s): {rate:.3f} points/s, {cpu:.2f} CPU s/point, "
+                    f"  {workers} worker(s): {rate:.3f} points/s, {cpu:.2f} CPU s/point "
+                    f"(CPU-bound {workers / cpu:.2f} points/s), "
                     f"memory per worker {', '.join(f'{m:.0f}' for m in memory)} MiB"
                 )
         r1, r2 = statistics.median(rates[1]), statistics.median(rates[2])
         print(
             f"median: 1 worker {r1:.3f} points/s, 2 workers {r2:.3f} points/s, "
-            f"speed-up {r2 / r1:.2f}x, scaling efficiency {r2 / (2 * r1):.0%}"
+            f"speed-up {r2 / r1:.2f}x, scaling efficiency {r2 / (2 * r1):.0%}; CPU-bound "
+            f"efficiency {statistics.median(cpus[1]) / statistics.median(cpus[2]):.0%}"
         )
 
 

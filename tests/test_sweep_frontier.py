@@ -26,6 +26,7 @@ def row(T_r, human, verdict, time, margin, controller="mpc"):
         "slowdown": time / 6.0 if not math.isnan(time) else math.nan,
         "worst_ssm_margin": margin,
         "message": "boom" if verdict == "ERROR" else "",
+        "failed_check": "ssm" if verdict == "FAIL" else "",
         "reason": "",
     }
 
@@ -66,6 +67,7 @@ def test_worst_trace_is_the_most_severe_then_smallest_margin(table):
     worst = {s.label: (s.worst_trace, s.worst_verdict) for s in mpc.sets}
     assert worst["cell.ssm.T_r=0.4"] == ("calm", "ERROR")
     assert worst["cell.ssm.T_r=0.1"] == ("dart", "FAIL")
+    assert mpc.sets[3].worst_check == "ssm"
     assert worst["cell.ssm.T_r=0.3"] == ("dart", "PASS")
     assert [s.label for s in mpc.sets[2:]] == ["cell.ssm.T_r=0.4", "cell.ssm.T_r=0.1"]
 
@@ -90,7 +92,7 @@ def test_reports_show_frontier_and_errors(table):
     groups = summarise(table, ("cell.ssm.T_r",))
     md = render_sweep_markdown(table, groups, "t")
     assert "| cell.ssm.T_r=0.2 | yes (fastest) | 2/2 | 7 |" in md
-    assert "| cell.ssm.T_r=0.1 | no | 1/2 | 6.5 |" in md
+    assert "| cell.ssm.T_r=0.1 | no | 1/2 | 6.5 | 1.08 | dart | FAIL (ssm) | -0.2 |" in md
     assert "| line+calm@mpc [cell.ssm.T_r=0.4] | boom |" in md
     html = render_sweep_html(table, groups, "t")
     assert html.count('data-plot="cycle_time"') == 2  # one per group (mpc, scaling)

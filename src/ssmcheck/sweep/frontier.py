@@ -43,7 +43,8 @@ class SetSummary:
     worst_slowdown: float  # [-]
     worst_trace: str
     worst_verdict: str
-    worst_margin: float  # [m/s] SSM margin of the worst trace
+    worst_margin: float  # [m/s] SSM margin (at the samples) of the worst trace
+    worst_check: str = ""  # first failed check of the worst trace ("" when none failed)
     fastest: bool = False  # a fastest compliant set of its group
 
 
@@ -124,6 +125,7 @@ def _set(label: str, rows: pd.DataFrame, swept: list[str], expected: int) -> Set
         worst_trace=str(worst["human"]),
         worst_verdict=str(worst["verdict"]),
         worst_margin=float(worst["worst_ssm_margin"]),
+        worst_check=str(worst.get("failed_check", "") or ""),
     )
 
 

@@ -64,7 +64,7 @@ def _set_rows(group: GroupSummary) -> list[list[str]]:
                 _num(s.worst_time),
                 _num(s.worst_slowdown, 3),
                 s.worst_trace,
-                s.worst_verdict,
+                f"{s.worst_verdict} ({s.worst_check})" if s.worst_check else s.worst_verdict,
                 _num(s.worst_margin),
             ]
         )

@@ -1041,4 +1041,41 @@ OTHER = [
     ),
 ]
 
-CASES: list[Case] = [*TRAJECTORY, *HUMAN, *URDF, *CELL, *PROJECT_CASES, *RUN, *CLI, *OTHER]
+
+def _sweep(p: Path, text: str | None = None, path: str | None = None) -> list[str]:
+    grid = path or str(_write(p / "sweep.yaml", text or ""))
+    return ["sweep", str(p / "ssmcheck.yaml"), "--grid", grid, "--out", str(p / "out")]
+
+
+SWEEP = [
+    Case(
+        "sweep-grid-dev-zero",
+        "project",
+        lambda p: _sweep(p, path="/dev/zero"),
+        needles=("/dev/zero", "special file"),
+    ),
+    Case(
+        "sweep-grid-duplicate-key",
+        "project",
+        lambda p: _sweep(p, "grid: {cell.ssm.T_r: [0.2]}\ngrid: {}\n"),
+        needles=("sweep.yaml", "duplicated key 'grid'", "keep one"),
+    ),
+    Case(
+        "sweep-grid-secret-key",
+        "project",
+        lambda p: _sweep(p, f"{SECRET}: 1\n"),
+        needles=("sweep.yaml", "unknown key"),
+    ),
+]
+
+CASES: list[Case] = [
+    *TRAJECTORY,
+    *HUMAN,
+    *URDF,
+    *CELL,
+    *PROJECT_CASES,
+    *RUN,
+    *CLI,
+    *OTHER,
+    *SWEEP,
+]

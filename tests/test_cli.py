@@ -311,3 +311,24 @@ def test_check_on_github_annotates_and_writes_the_job_summary(fake_check, monkey
         "::reel_fast_human: FAIL: ssm 3, joint_velocity_limits 1"
     ]
     assert summary.read_text().startswith("## cell: ❌ FAIL")
+
+
+def test_demo_runs_the_bundled_project_into_its_own_folder(fake_check, monkeypatch, capsys):
+    """`ssmcheck demo` (run_check faked) loads the bundled example, not ./ssmcheck.yaml, and
+    writes to ./ssmcheck-demo by default."""
+    import ssmcheck.check
+    from ssmcheck.resources import example_root
+
+    seen = {}
+    fake = ssmcheck.check.run_check
+
+    def spy(project, **kwargs):
+        seen["project"], seen["out"] = project.path, kwargs["out_dir"]
+        return fake(project, **kwargs)
+
+    monkeypatch.setattr(ssmcheck.check, "run_check", spy)
+    code, out, _ = run_main(["demo", "--quiet"], monkeypatch, capsys)
+    assert code == 1 and out.splitlines()[-1].startswith("overall: FAIL")
+    assert seen["project"] == (example_root() / "ssmcheck.yaml").resolve()
+    assert seen["out"] == Path("ssmcheck-demo")
+    assert (fake_check / "ssmcheck-demo" / "report.md").is_file()

@@ -332,3 +332,20 @@ def test_demo_runs_the_bundled_project_into_its_own_folder(fake_check, monkeypat
     assert seen["project"] == (example_root() / "ssmcheck.yaml").resolve()
     assert seen["out"] == Path("ssmcheck-demo")
     assert (fake_check / "ssmcheck-demo" / "report.md").is_file()
+
+
+def test_gate_quiet_ends_with_the_gate_verdict(fake_check, monkeypatch, capsys):
+    """`gate --quiet`: the scenario lines, then the gate's verdict and its reasons, no table."""
+    import json
+
+    baseline = fake_check / "reports" / "baseline.json"
+    baseline.parent.mkdir()
+    entry = {"execution_time": 11.5, "nominal_duration": 10.0, "verdict": "PASS"}
+    baseline.write_text(
+        json.dumps({"schema": "ssmcheck-baseline/1", "scenarios": {"reel_pass": entry}})
+    )
+    code, out, _ = run_main(["gate", "--quiet"], monkeypatch, capsys)
+    lines = out.splitlines()
+    assert code == 1
+    assert lines[-2].startswith("overall: FAIL") and lines[-1] == "ssmcheck gate: FAILED"
+    assert "| scenario |" not in out

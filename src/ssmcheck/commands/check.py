@@ -241,6 +241,10 @@ def gate(
 
     write_atomic(gate_md, markdown, field="--out", mkdir=True)
     append_step_summary(markdown)
-    if mode != "json":
+    if mode == "quiet":  # the verdict line and why ("## ssmcheck gate: FAILED", regressions)
+        typer.echo(markdown.splitlines()[0].removeprefix("## "))
+        for message in outcome.messages:
+            typer.echo(f"  {message}")
+    elif mode != "json":
         typer.echo(markdown, nl=False)
     raise SystemExit(outcome.exit_code)

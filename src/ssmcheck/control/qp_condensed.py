@@ -121,9 +121,11 @@ class CondensedDaqp:
         self._con_index = np.concatenate(self._i_con) if N else np.zeros((0, stride), np.intp)
         self._con_row_ids = np.concatenate(con_rows).astype(np.intp)
         self._con_stage = np.repeat(np.arange(N), st.ng).astype(np.intp)
-        self._minus_eye = -np.eye(nx)
+        self._minus_eye = np.broadcast_to(-np.eye(nx), (N, nx, nx)).copy()
         self._model: daqp.Model | None = None
-        self._sense: np.ndarray | None = None
+        self._equal = np.zeros(0, dtype=bool)  # equality rows of the model's setup
+        self._a_ext = np.zeros(len(rows) + 1)  # the nonzeros of A, then one zero
+        self._state_cols = self._x_cols[1:, None] + np.arange(nx)
         self._buffers: _Buffers | None = None
         self._bounded = self._fixed = np.zeros(0, dtype=bool)
         self._G = np.zeros((N + 1, nx, N * nw))  # workspace: state sensitivities dx_k/dv
@@ -140,12 +142,13 @@ class CondensedDaqp:
         """Solve the full QP given by the nonzeros ``a`` and its bounds (``x_0`` fixed)."""
         st = self.structure
         N, nx, nw = st.N, st.nx, st.nw
-        a_ext = np.append(a, 0.0)
-        if not np.all(a_ext[self._i_next] == self._minus_eye):
+        a_ext = self._a_ext
+        a_ext[:-1] = a
+        if not np.array_equal(a_ext[self._i_next], self._minus_eye):
             raise ValueError("the dynamics rows must be P x_k + Q w_k - x_{k+1} = b")
         if not np.array_equal(lbx[:nx], ubx[:nx]):
             raise ValueError("the initial state x_0 must be fixed by its bounds")
-        state_cols = self._x_cols[1:, None] + np.arange(nx)
+        state_cols = self._state_cols
         bounded = (lbx[state_cols] > -self.inf) | (ubx[state_cols] < self.inf)  # (N, nx)
         fixed = lbx[self._w_cols] == ubx[self._w_cols]
         if self._buffers is None or not (
@@ -159,13 +162,14 @@ class CondensedDaqp:
             self._x_cols, self._w_cols, b.position, self.inf, self._G, self._c,
             b.A, b.lower, b.upper,
         )  # fmt: skip
-        sense = np.where(b.lower == b.upper, _EQUALITY, _INEQUALITY).astype(np.intc)
-        if self._model is None or not np.array_equal(sense, self._sense):
+        equal = b.lower == b.upper
+        if self._model is None or not np.array_equal(equal, self._equal):
+            sense = np.where(equal, _EQUALITY, _INEQUALITY).astype(np.intc)
             self._model = daqp.Model()
             self._model.settings = {"primal_tol": PRIMAL_TOL}
             self._model.setup(np.diag(self.h_w[b.free]), self.g_w[b.free], b.A, b.upper,
                               b.lower, sense)  # fmt: skip
-            self._sense = sense
+            self._equal = equal
         else:
             self._model.update(A=b.A, bupper=b.upper, blower=b.lower)
         y, _, exitflag, info = self._model.solve()

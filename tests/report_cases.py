@@ -24,6 +24,7 @@ UNITS = {
     "ssm": "m/s",
     "ssm_between_samples": "m/s",
     "human_unknown_stopped": "rad/s",
+    "human_speed": "m/s",
     "path_position": "m",
     "path_orientation": "rad",
     "path_curve_distance": "m",

@@ -45,7 +45,7 @@ def test_inspect_table(pickplace: Path) -> None:
         "2155",
         "100 Hz",
         "21.540 s",
-        "6: 5 bridged (0.140 s), 1 human unknown (0.200 s)",
+        "7: 6 bridged (0.160 s), 1 human unknown (0.200 s)",  # incl. the 2.99 s glitch
         "right_forearm",
         "extent",
     ):
@@ -59,9 +59,11 @@ def test_inspect_json(pickplace: Path) -> None:
     assert result.exit_code == 0, result.output
     data = json.loads(result.output)
     assert data["frames"] == 2155 and data["rate_hz"] == 100.0
-    assert data["gaps"]["count"] == 6 and data["gaps"]["unknown"]["count"] == 1
-    first = data["gaps"]["list"][0]
-    assert (first["first_frame"], first["last_frame"], first["bridged"]) == (683, 701, False)
+    assert data["gaps"]["count"] == 7 and data["gaps"]["unknown"]["count"] == 1
+    first = data["gaps"]["list"][0]  # the right shoulder's one-frame glitch at 2.99 s
+    assert (first["first_frame"], first["last_frame"], first["bridged"]) == (299, 299, True)
+    unknown = next(g for g in data["gaps"]["list"] if not g["bridged"])
+    assert (unknown["first_frame"], unknown["last_frame"]) == (683, 701)
     assert len(data["extent_m"]["min"]) == 3
 
 

@@ -23,7 +23,9 @@ def test_union_length_by_hand() -> None:
 
 
 def test_summary_of_real_pickplace() -> None:
-    """2155 frames at 100 Hz over 21.54 s; 6 gaps: 5 bridged (0.14 s), 1 unknown (0.20 s);
+    """2155 frames at 100 Hz over 21.54 s; 7 gaps: 6 bridged (0.16 s), 1 unknown (0.20 s),
+    one of the bridged ones the 11.2 cm single-frame glitch of the right shoulder at 2.99 s
+    (issue 8: glitches are gaps, see tests/test_human_plausibility.py);
     the endpoint extent equals the raw keypoint extent [mm] through (0.65 - y, x, z) / 1000."""
     path = RAW / "PickPlaceCloseHuman_0.csv"
     if not path.exists():
@@ -31,10 +33,10 @@ def test_summary_of_real_pickplace() -> None:
     summary = inspect_human_file(path)
     assert (summary.format, summary.frames, summary.rate) == ("vicon-objects", 2155, 100.0)
     assert summary.duration == pytest.approx(21.54, abs=1e-12)
-    assert (summary.bridged_count, summary.unknown_count) == (5, 1)
-    assert summary.bridged_time == pytest.approx(0.14, abs=1e-9)
+    assert (summary.bridged_count, summary.unknown_count) == (6, 1)
+    assert summary.bridged_time == pytest.approx(0.16, abs=1e-9)
     assert summary.unknown_time == pytest.approx(0.20, abs=1e-9)
-    assert summary.blank_rows == 28 and summary.untracked_frames == 28
+    assert summary.blank_rows == 28 and summary.untracked_frames == 29
     with open(path, encoding="utf-8-sig", newline="") as fh:
         rows = [r for r in list(csv.reader(fh))[5:] if r]
     xyz = np.array(

@@ -23,6 +23,7 @@ from ssmcheck.human.canonical_csv import (
     read_text_file,
     write_canonical_csv,
 )
+from ssmcheck.human.plausibility import screen
 from ssmcheck.human.skeleton import DEFAULT_SKELETON, Skeleton, load_skeleton
 from ssmcheck.human.trace import HumanTrace
 from ssmcheck.human.transform import (
@@ -102,7 +103,7 @@ def read_human_file(
         trace = vicon_to_trace(
             export, resolve_skeleton(skeleton), resolve_transform(transform, DEFAULT_TRANSFORM)
         )
-        return kind, trace, export
+        return kind, screen(trace, file=path), export
     if skeleton is not None:
         raise HumanTraceError(
             "a skeleton applies only to Vicon exports; a canonical CSV already holds capsules",
@@ -121,7 +122,7 @@ def read_human_file(
             trace.radius,
             source=trace.source,
         )
-    return kind, trace, None
+    return kind, screen(trace, file=path), None
 
 
 def load_human_trace(

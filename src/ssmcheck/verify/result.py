@@ -27,6 +27,7 @@ CHECKS: tuple[str, ...] = (
     "ssm",  # eq. (6) for every robot capsule x human capsule pair
     "ssm_between_samples",  # eq. (6) at every instant of every period (zero-order hold)
     "human_unknown_stopped",  # human unknown at any instant of a period => robot stopped
+    "human_speed",  # the person no faster than the cell's assumed v_h_max (ISO 13855)
     "path_position",  # |x_des(s) - FK(q)| <= tol_p
     "path_orientation",  # angle(R_des(s)^T R(q)) <= tol_o (pose tasks)
     "path_curve_distance",  # distance of the EE to the path curve <= tol_p, independent of s

@@ -246,6 +246,35 @@ def evaluate_pairs(
     )
 
 
+def _human_speed(human, known, segments, v_h_max: float) -> C.Finding:
+    """Every tracked endpoint no faster than ``v_h_max`` [m/s] at the checked samples (the
+    velocity model of the ssm check; reach regions excluded: their speed is not observed)."""
+    rows = np.flatnonzero(known)
+    if not segments:
+        return C.Finding("human_speed", "m/s", int(rows.size), float("nan"))
+    speed = np.maximum(
+        np.linalg.norm(human.v0[rows], axis=-1), np.linalg.norm(human.v1[rows], axis=-1)
+    )
+    speed = np.where(np.asarray(human.reach)[rows], 0.0, speed)  # (n, S) [m/s]
+    kk, jj = np.nonzero(speed > v_h_max)
+    values = speed[kk, jj]
+    return C.Finding(
+        name="human_speed",
+        unit="m/s",
+        samples_checked=int(rows.size),
+        worst_margin=float(v_h_max - speed.max()) if speed.size else float("nan"),
+        k=rows[kk],
+        value=values,
+        bound=np.full(kk.size, v_h_max),
+        link=("",) * kk.size,
+        human=tuple(segments[j] for j in jj),
+        detail=tuple(
+            f"human faster than assumed: {segments[j]} at {x:.3g} m/s > v_h_max = {v_h_max:g} m/s"
+            for j, x in zip(jj, values, strict=True)
+        ),
+    )
+
+
 def _unknown_inside(inputs, t, known, finite, dt) -> np.ndarray:
     """(K,) time [s] at which the human becomes unknown inside the period held from sample k
     (known at ``t_k``), NaN where it does not."""
@@ -504,6 +533,7 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     findings.append(_ssm_finding(ev, capsules.labels, segments, inputs.params.tol_v))
     onset = _unknown_inside(inputs, t, np.asarray(human.known, bool), finite, dt)
     findings.append(C.human_unknown_stopped(u, alpha, np.asarray(human.known, bool), finite, onset))
+    findings.append(_human_speed(human, known, segments, inputs.policy.v_h_max))
     between, between_finding = _between_finding(
         inputs, robot, joint_ids, capsules, t, q, u, finite, human, onset, dt, segments
     )
@@ -515,6 +545,13 @@ def verify_loaded(inputs: VerifierInputs) -> VerificationResult:
     order = {name: i for i, name in enumerate(CHECKS)}
     findings.sort(key=lambda f: order[f.name])
     outcomes, violations, messages = [], [], list(inputs.messages)
+    messages += list(getattr(inputs.human, "notes", ()))
+    if inputs.human.segments and np.isfinite(t).any() and np.nanmax(t) > inputs.human.t[-1]:
+        messages.append(
+            f"the human recording ends at t = {inputs.human.t[-1]:.3f} s, before the run "
+            f"(t = {np.nanmax(t):.3f} s): after it the person is unknown, so only a stopped "
+            "robot passes"
+        )
     for f in findings:
         outcome, listed, hidden = _outcome(f, t)
         outcomes.append(outcome)

@@ -68,19 +68,24 @@ def test_pickplace_long_gap_is_crossed_causally(tmp_path):
     """Pick-and-place, default settings: the run crosses the torso gap (6.82-7.02 s) and
     human_unknown_stopped holds at every sample; the verifier reports 0.13 s of reach region
     (max_bridge + latency + dt). The verdict is FAIL on ssm only (see the module docstring
-    for the causes; no check was weakened), and so, between samples, on ssm_between_samples."""
+    for the causes; no check was weakened), and so, between samples, on ssm_between_samples;
+    and on human_speed: the recorded person moves at up to 3.5 m/s, faster than the cell's
+    assumed v_h_max = 2 m/s (issue 8: the broken assumption is its own finding)."""
     r = _run(tmp_path, "pickplace_close_0.csv")
     stopped = next(c for c in r.checks if c.name == "human_unknown_stopped")
     assert stopped.samples_checked == r.summary.samples and stopped.violations == 0
     assert r.summary.execution_time > TORSO_GAP[1]
     assert any("for 0.13 s" in m for m in r.messages)
-    assert r.verdict is Verdict.FAIL and _failed(r) == {"ssm", "ssm_between_samples"}
+    assert r.verdict is Verdict.FAIL
+    assert _failed(r) == {"ssm", "ssm_between_samples", "human_speed"}
 
 
 @pytest.mark.xfail(strict=True, reason="issue 9: controller not yet robust between samples")
 def test_pickplace_with_a_20_cm_human_margin_passes(tmp_path):
     """Pick-and-place with MpcSettings(human_margin=0.2 m) (the controller's robustness
-    margin on human radii): PASS, through the torso gap as well."""
+    margin on human radii): the robot complies at every instant, through the torso gap as
+    well; the verdict is FAIL on human_speed alone (the recorded person is faster than the
+    assumed v_h_max = 2 m/s: the assumption broke, not the robot)."""
     r = _run(tmp_path, "pickplace_close_0.csv", MpcSettings(human_margin=0.2))
-    assert r.verdict is Verdict.PASS, r.violations[:5]
+    assert _failed(r) == {"human_speed"}, r.violations[:5]
     assert r.summary.execution_time > TORSO_GAP[1]

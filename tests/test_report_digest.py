@@ -68,4 +68,5 @@ def test_describe_names_time_check_link_segment_and_numbers():
 def test_key_figures_scale_path_error_to_mm():
     """The worst path error 0.00021 m is shown as 0.21 mm; slowdown 11.5/10 = 1.15."""
     figures = key_figures(pass_result())
-    assert figures == ["200", "0.4321", "0.0876", "0.21", "11.5", "10", "1.15", "3.25", "0.75"]
+    expected = ["200", "0.4321", "0.0876", "0.21", "11.5", "10", "1.15", "1.5", "3.25", "0.75"]
+    assert figures == expected  # time lost 11.5 - 10 = 1.5 s

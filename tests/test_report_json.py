@@ -66,6 +66,7 @@ def test_numbers_round_trip(doc):
         "nominal_duration": 10.0,
         "slowdown": pytest.approx(1.15, rel=1e-12),
         "time_scaled": 3.25,
+        "time_lost": 1.5,  # 11.5 - 10 s
         "time_stopped": 0.75,
     }
 

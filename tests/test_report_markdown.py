@@ -35,8 +35,8 @@ def test_verdicts_and_key_figures_per_scenario():
     assert "3 scenario(s): 1 PASS, 1 FAIL, 1 INCOMPLETE" in text
     (row,) = _table_rows(text, "reel_pass")
     assert row == ["reel_pass", "✅ PASS", "200", "0.4321", "0.0876", "0.21", "11.5", "10",
-                   "1.15", "3.25", "0.75"]  # fmt: skip
-    (row,) = [r for r in _table_rows(text, "reel_fast_human") if len(r) == 11]
+                   "1.15", "1.5", "3.25", "0.75"]  # fmt: skip
+    (row,) = [r for r in _table_rows(text, "reel_fast_human") if len(r) == 12]
     assert row[1] == "❌ FAIL"
     assert row[3:5] == ["0.0917", "-0.12"]
     (row,) = _table_rows(text, "reel_blocked")

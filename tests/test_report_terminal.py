@@ -31,8 +31,8 @@ def test_passing_run_shows_checks_and_figures_but_no_violations():
     assert "ssm" in text and "log_consistency" in text
     assert "min separation 0.4321 m" in text
     assert "worst path error 0.21 mm" in text
-    assert "execution 11.5 s vs nominal 10 s (x1.15)" in text
-    assert "alpha < 1 for 3.25 s" in text and "stopped 0.75 s" in text
+    assert "execution 11.5 s vs nominal 10 s (x1.15, 1.5 s lost)" in text
+    assert "alpha < 0.99 for 3.25 s" in text and "stopped 0.75 s" in text
     assert "overall: PASS  (1 scenario(s))" in text
     assert "worst violation" not in text
     assert "FAIL" not in text and "NO SAMPLES" not in text

@@ -150,7 +150,8 @@ KEY_FIGURES: tuple[KeyFigure, ...] = (
     KeyFigure("execution time [s]", "execution_time", 1.0),
     KeyFigure("nominal [s]", "nominal_duration", 1.0),
     KeyFigure("slowdown [-]", "slowdown", 1.0),
-    KeyFigure("alpha < 1 [s]", "time_scaled", 1.0),
+    KeyFigure("time lost [s]", "time_lost", 1.0),
+    KeyFigure("alpha < 0.99 [s]", "time_scaled", 1.0),
     KeyFigure("stopped [s]", "time_stopped", 1.0),
 )
 """Summary figures shown by every human-readable report, in this order."""

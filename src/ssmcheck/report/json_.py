@@ -25,7 +25,7 @@ Numbers that are NaN or infinite are written as ``null``; the file is strict JSO
           "summary": null | {
             "samples": int, "min_separation": m, "worst_ssm_margin": m/s,
             "worst_path_error": m, "execution_time": s, "nominal_duration": s,
-            "slowdown": -, "time_scaled": s, "time_stopped": s
+            "slowdown": -, "time_scaled": s (alpha < 0.99), "time_lost": s, "time_stopped": s
           },
           "checks": [
             {"name": str, "passed": bool, "samples_checked": int, "violations": int,
@@ -105,7 +105,8 @@ def _summary(s: Summary | None) -> dict[str, Any] | None:
         "execution_time": _number(s.execution_time),
         "nominal_duration": _number(s.nominal_duration),
         "slowdown": _number(s.slowdown),
-        "time_scaled": _number(s.time_scaled),
+        "time_scaled": _number(s.time_scaled),  # alpha < 0.99
+        "time_lost": _number(s.time_lost),
         "time_stopped": _number(s.time_stopped),
     }
 

@@ -196,8 +196,8 @@ def _figures_lines(r: VerificationResult) -> list[str]:
         f"worst SSM margin {fmt(s.worst_ssm_margin)} m/s · "
         f"worst path error {fmt(s.worst_path_error, scale=1e3)} mm",
         f"execution {fmt(s.execution_time)} s vs nominal {fmt(s.nominal_duration)} s "
-        f"(x{fmt(s.slowdown, 3)}) · alpha < 1 for {fmt(s.time_scaled)} s · "
-        f"stopped {fmt(s.time_stopped)} s",
+        f"(x{fmt(s.slowdown, 3)}, {fmt(s.time_lost)} s lost) · alpha < 0.99 for "
+        f"{fmt(s.time_scaled)} s · stopped {fmt(s.time_stopped)} s",
     ]
 
 

@@ -10,6 +10,8 @@ from enum import StrEnum
 
 import numpy as np
 
+SLOWED_ALPHA = 0.99  # [-] below this path-speed scaling a slowdown is visible (1 % slower)
+
 
 class Verdict(StrEnum):
     """Outcome of verifying one run (docs/design.md#verification)."""
@@ -79,8 +81,13 @@ class Summary:
     worst_path_error: float  # [m]
     execution_time: float  # [s] time at which s reached s_max (or the run end)
     nominal_duration: float  # [s]
-    time_scaled: float  # [s] total time with alpha < 1
+    time_scaled: float  # [s] time slowed visibly: alpha < SLOWED_ALPHA (0.99), before completion
     time_stopped: float  # [s] total time with all |u| ~ 0 before completion
+
+    @property
+    def time_lost(self) -> float:
+        """Execution time minus nominal duration [s]: what a person waiting for the task sees."""
+        return self.execution_time - self.nominal_duration
 
     @property
     def slowdown(self) -> float:

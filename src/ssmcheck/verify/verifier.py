@@ -56,6 +56,7 @@ from ssmcheck.verify.inputs import VerifierInputs, load_inputs
 from ssmcheck.verify.kinematics import RunKinematics, run_kinematics
 from ssmcheck.verify.result import (
     CHECKS,
+    SLOWED_ALPHA,
     CheckOutcome,
     Series,
     Summary,
@@ -699,7 +700,7 @@ def _summary(t, s, alpha, u, finite, ev, path_error, s_max, dt, timing) -> Summa
         worst_path_error=float(np.max(errors)) if errors.size else float("nan"),
         execution_time=execution_time,
         nominal_duration=float(timing.nominal_duration),
-        time_scaled=float(np.count_nonzero(active & finite & (alpha < 1.0 - C.ALPHA_TOL)) * dt),
+        time_scaled=float(np.count_nonzero(active & finite & (alpha < SLOWED_ALPHA)) * dt),
         time_stopped=float(np.count_nonzero(active & finite & stopped) * dt),
     )
 

@@ -114,7 +114,9 @@ def parse_cell(data: object, source: Path | str) -> CellSettings:
         cell = CellSettings.model_validate(data or {})
     except ValidationError as error:
         problem, field = describe_validation_error(error)
-        raise ProjectError(problem, file=source, field=field) from error
+        raise ProjectError(
+            problem, file=source, field=field, fix="see the fields of ssmcheck.cell.CellSettings"
+        ) from error
     # T_r too short for latency + period is a failed check of the verifier (reaction_time),
     # not a warning here; a tolerance above its ceiling is refused (exit 2).
     from ssmcheck.requirement import check_tolerances

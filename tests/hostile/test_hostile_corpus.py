@@ -104,6 +104,7 @@ def test_hostile_input(case: Case, tmp_path: Path, capfd, monkeypatch) -> None:
         assert written == {}, written
         assert len(lines) == 1, err
         assert lines[0].startswith("error: "), err
+        assert lines[0].endswith(")"), f"no fix in parentheses: {lines[0]}"
         for needle in case.needles:
             assert needle in lines[0], lines[0]
     assert not any(leaked(t) for t in texts), "more than 40 characters of the secret leaked"

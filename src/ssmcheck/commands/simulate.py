@@ -65,7 +65,12 @@ def simulate_command(
         if target is None:
             continue
         if target.resolve() in protected:
-            raise UsageError("refusing to overwrite an input file", file=target, field=option)
+            raise UsageError(
+                "refusing to overwrite an input file",
+                file=target,
+                field=option,
+                fix="choose another output path",
+            )
         if target.exists() and not force:
             raise UsageError(
                 "output exists", file=target, field=option, fix="pass --force to overwrite"

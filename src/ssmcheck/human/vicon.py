@@ -218,6 +218,7 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
                 f"line {line}: frame number {excerpt(row[0])} is not a positive integer",
                 file=file,
                 field="Frame",
+                fix="use the export as Vicon Nexus wrote it",
             )
         if row[1] != "0":
             raise HumanTraceError(

@@ -375,7 +375,9 @@ def _validation_error(path: Path, error: ValidationError, document: dict) -> Tra
     value = first.get("input")
     if kind in ("finite_number", "float_type", "float_parsing") and not isinstance(value, dict):
         message = f"{message}, got {excerpt(repr(value))}"
-    return TrajectoryError(f"{message}{suffix}", file=path, field=field)
+    return TrajectoryError(
+        f"{message}{suffix}", file=path, field=field, fix="see trajectories/README.md"
+    )
 
 
 def _read_csv(csv_path: Path, field: str) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, str]:
@@ -455,13 +457,17 @@ def _read_csv(csv_path: Path, field: str) -> tuple[np.ndarray, np.ndarray, np.nd
                 number_value = float(cell)
             except ValueError as error:
                 raise TrajectoryError(
-                    f"{excerpt(cell.strip())} is not a number", file=csv_path, field=where
+                    f"{excerpt(cell.strip())} is not a number",
+                    file=csv_path,
+                    field=where,
+                    fix="give a number in SI units",
                 ) from error
             if not np.isfinite(number_value):
                 raise TrajectoryError(
                     f"{excerpt(cell.strip())} is not a finite number (NaN or infinity)",
                     file=csv_path,
                     field=where,
+                    fix="give a finite number in SI units",
                 )
             values[r, c] = number_value
     if len(values) < 2:
@@ -576,7 +582,9 @@ def load_trajectory(path: str | Path) -> TaskTrajectory:
     try:
         text = data.decode("utf-8")
     except UnicodeDecodeError as error:
-        raise TrajectoryError("the file is not UTF-8 text", file=path) from error
+        raise TrajectoryError(
+            "the file is not UTF-8 text", file=path, fix="save it as UTF-8"
+        ) from error
     document = _read_yaml(path, text)
     try:
         spec = TrajectoryFileModel.model_validate(document)

@@ -134,6 +134,7 @@ def _parse_urdf(urdf_path: Path) -> tuple[str, ET.Element]:
             f"root element is <{excerpt(root.tag, quote=False)}>, expected <robot>",
             file=urdf_path,
             field="robot",
+            fix="give a URDF file (<robot name=...> ... </robot>)",
         )
     return text, root
 

@@ -147,7 +147,12 @@ def read_run(path: Path) -> Run:
     try:
         data = json.loads(raw)
     except json.JSONDecodeError as error:
-        raise RunFileError("metadata is not valid JSON", file=path, field="metadata") from error
+        raise RunFileError(
+            "metadata is not valid JSON",
+            file=path,
+            field="metadata",
+            fix="re-create it with `ssmcheck simulate`",
+        ) from error
     if not isinstance(data, dict) or data.get("schema_version") != SCHEMA_VERSION:
         version = data.get("schema_version") if isinstance(data, dict) else None
         raise RunFileError(

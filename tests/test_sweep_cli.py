@@ -68,3 +68,25 @@ def test_sweep_then_gate_on_the_sweep(tmp_path):
     assert gate.returncode == 0, gate.stdout + gate.stderr
     assert gate.stdout.count("| ok |") == 2
     assert (out / "report.json").is_file() and (out / "sweep" / "sweep.html").is_file()
+
+
+@pytest.mark.slow
+def test_unreachable_scheduler_from_the_environment_exits_2(tmp_path):
+    """DASK_SCHEDULER_ADDRESS is used when --scheduler is not given; a scheduler nobody
+    listens on is one line naming --scheduler, the address and the fix, exit 2."""
+    project = make_project(tmp_path, humans=("nobody",))
+    grid = make_grid(tmp_path, "grid: {cell.ssm.T_r: [0.15]}\n")
+    env = {**os.environ, "NO_COLOR": "1", "DASK_SCHEDULER_ADDRESS": "tcp://127.0.0.1:9"}
+    done = subprocess.run(
+        [sys.executable, "-m", "ssmcheck", "sweep", str(project), "--grid", str(grid),
+         "--out", str(tmp_path / "o")],
+        capture_output=True, text=True, env=env, stdin=subprocess.DEVNULL, timeout=300,
+    )  # fmt: skip
+    assert done.returncode == 2, done.stderr
+    errors = [line for line in done.stderr.splitlines() if line.startswith("error:")]
+    assert len(errors) == 1, done.stderr
+    assert errors[0].startswith(
+        "error: --scheduler: cannot reach the Dask scheduler at tcp://127.0.0.1:9 ("
+    )
+    assert "unset DASK_SCHEDULER_ADDRESS" in errors[0] and "Traceback" not in done.stderr
+    assert not list((tmp_path / "o").glob("points/*.json"))  # nothing recorded as computed

@@ -112,3 +112,29 @@ def test_crashing_points_are_recorded_as_error(case, tmp_path):
     assert (table["verdict"] == "PASS").sum() == 2
     report = (tmp_path / "out" / "sweep.md").read_text()
     assert "injected crash" in report and "a worker died" in report
+
+
+def test_interrupted_sweep_keeps_what_finished_and_resumes(case, tmp_path, monkeypatch):
+    """Ctrl-C after the second finished point: the table of those 2 points is written on the
+    way out; the next run computes only the other 2 and gives the uninterrupted table."""
+    from ssmcheck.sweep.store import SweepStore
+
+    folder, project, grid, local = case
+    save = SweepStore.save
+    saved = []
+
+    def save_then_interrupt(self, record, run_bytes):
+        save(self, record, run_bytes)
+        saved.append(record["key"])
+        if len(saved) == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(SweepStore, "save", save_then_interrupt)
+    with pytest.raises(KeyboardInterrupt):
+        run_sweep(project, grid, out_dir=tmp_path / "out", workers=2)
+    monkeypatch.setattr(SweepStore, "save", save)
+    partial = pd.read_parquet(tmp_path / "out" / "sweep.parquet")
+    assert sorted(partial["key"]) == sorted(saved)
+    resumed = run_sweep(project, grid, out_dir=tmp_path / "out", workers=2)
+    assert (resumed.computed, resumed.skipped) == (2, 2)
+    pd.testing.assert_frame_equal(resumed.table[FIGURES], local.table[FIGURES])

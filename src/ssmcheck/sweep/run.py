@@ -112,6 +112,9 @@ def run_sweep(
                 with open_client(scheduler, workers, retries) as client:
                     run_points(client, missing, finished, retries=retries, runner=runner)
     finally:  # also after an interruption: the table and reports of what is complete
+        for task in tasks:  # a point saved just before the interruption is complete too
+            if task.key not in records and (record := store.load(task.key)) is not None:
+                records[task.key] = record
         done = [t for t in tasks if t.key in records]
         table = build_table([records[t.key] for t in done], grid.keys)
         write_table(table, store.table_path)

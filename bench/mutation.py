@@ -294,7 +294,14 @@ def run(names: list[str], jobs: int, survivors_only: bool = False) -> tuple[list
     re-runs only the mutants that survived it; the others keep their stored outcome.
     """
     all_mutants: list[Mutant] = []
-    info: dict = {"baseline_s": {}, "timeout_s": {}, "wall_s": {}, "source": {}, "rerun": {}}
+    info: dict = {
+        "baseline_s": {},
+        "timeout_s": {},
+        "wall_s": {},
+        "cpu_s": {},  # CPU time of the test processes: wall on free cores ~ cpu_s / jobs
+        "source": {},
+        "rerun": {},
+    }
     with tempfile.TemporaryDirectory(prefix="ssmcheck-mutation-") as tmp:
         copies = [Path(tmp) / f"copy{i}" for i in range(jobs)]
         for copy in copies:
@@ -359,6 +366,7 @@ def run(names: list[str], jobs: int, survivors_only: bool = False) -> tuple[list
                 return m
 
             start = time.perf_counter()
+            cpu = os.times()
             with concurrent.futures.ThreadPoolExecutor(jobs) as pool:
                 for i, m in enumerate(pool.map(one, todo), 1):
                     note = f"  SURVIVED line {m.line}: {m.after}" if m.outcome == "survived" else ""
@@ -366,6 +374,9 @@ def run(names: list[str], jobs: int, survivors_only: bool = False) -> tuple[list
                         elapsed = time.perf_counter() - start
                         print(f"  {name} {i}/{len(todo)} {elapsed:.0f} s{note}", file=sys.stderr)
             info["wall_s"][name] = round(time.perf_counter() - start, 1)
+            after = os.times()
+            used = after.children_user + after.children_system - cpu.children_user
+            info["cpu_s"][name] = round(used - cpu.children_system, 1)
             all_mutants += mutants
     return all_mutants, info
 
@@ -462,13 +473,26 @@ def markdown(mutants: list[Mutant], runs: dict[str, dict], equivalent: dict[str,
             f"| {label} | {r['mutants']} | {r['killed']} | {r['by_new_tests']} | "
             f"{r['equivalent']} | {r['survived']} | {100 * kill_rate(r):.1f} % |"
         )
-    out += ["", "| module | run on | commit | cosmic-ray | jobs | tests alone [s] | wall [s] |"]
-    out += ["|---|---|---|---|---:|---:|---:|"]
+    out += [
+        "",
+        "| module | last run | commit | cosmic-ray | jobs | mutants run | tests alone [s] "
+        "| wall [s] | CPU [s] |",
+        "|---|---|---|---|---:|---:|---:|---:|---:|",
+    ]
     for name, info in runs.items():
+        ran = info.get("rerun", {}).get(name)
+        ran = f"{ran} (survivors of the run before)" if ran is not None else "all"
+        cpu = info.get("cpu_s", {}).get(name, "")
         out.append(
             f"| {name} | {info['date']} | `{info['commit']}` | {info['cosmic_ray']} | "
-            f"{info['jobs']} | {info['baseline_s'][name]} | {info['wall_s'][name]:.0f} |"
+            f"{info['jobs']} | {ran} | {info['baseline_s'][name]} | "
+            f"{info['wall_s'][name]:.0f} | {cpu} |"
         )
+    out += [
+        "",
+        "Measured on the shared 2-core machine under a load average of 9-15 (niced): wall "
+        "times there are several times those on free cores.",
+    ]
     missing = [f"`{t.module}`" for name, t in TARGETS.items() if name not in runs]
     if missing:
         out += ["", f"Not run yet (no results above): {', '.join(missing)}."]

@@ -247,3 +247,22 @@ def test_forms_agree_and_violations_follow_eq6_sample_by_sample():
     assert ev.forms_disagree == 0
     assert ev.violations[:, 0].tolist() == expected
     assert 0 < len(expected) < K
+
+
+def test_unknown_human_speed_at_a_checked_sample_is_a_violation():
+    """A NaN human velocity at a sample given as checked makes v_h and v_max NaN: the pair
+    counts as violated (eq. (6) cannot be shown to hold), whatever the forward form says."""
+    kin = kinematics([(0, 0.1, 0)], [(0, 0, 0)])
+    ev = run(kin, vertical_humans(1, [(0.5, 1.0)], v0=(np.nan, 0.0, 0.0)))
+    assert ev.violations.tolist() == [[0, 0, 0]]
+    assert np.isnan(ev.violation_values[0, 1]) and np.isnan(ev.violation_values[0, 3])
+
+
+def test_segments_exactly_touch_eps_apart_still_have_a_normal():
+    """Centre distance exactly TOUCH_EPS = 1e-12 m is not touching (touching is ``<``): the
+    normal is defined and an arm sliding along its own axis at 1 m/s has v_rh = 0."""
+    y = ssm_check.TOUCH_EPS
+    p0, p1, r, v0, v1 = vertical_humans(1, [(0.5, y)], radius=0.0)
+    robot = RobotCapsules(ARM.labels, ARM.joint_index, ARM.p0, ARM.p1, np.array([0.0]))
+    ev = run(kinematics([(1.0, 0, 0)], [(0, 0, 0)]), (p0, p1, r, v0, v1), robot=robot)
+    assert ev.v_rh[0, 0] == 0.0

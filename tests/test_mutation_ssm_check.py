@@ -256,6 +256,11 @@ def test_unknown_human_speed_at_a_checked_sample_is_a_violation():
     ev = run(kin, vertical_humans(1, [(0.5, 1.0)], v0=(np.nan, 0.0, 0.0)))
     assert ev.violations.tolist() == [[0, 0, 0]]
     assert np.isnan(ev.violation_values[0, 1]) and np.isnan(ev.violation_values[0, 3])
+    # next to a person who is known and far, the NaN pair is still the worst one reported
+    v0 = np.array([[[0.0, 0.0, 0.0], [np.nan, 0.0, 0.0]]])
+    ev = run(kin, vertical_humans(1, [(0.5, 3.0), (0.5, 1.0)], v0=v0))
+    assert ev.worst_human[0, 0] == 1 and np.isnan(ev.margin[0, 0])
+    assert ev.violations.tolist() == [[0, 0, 1]]
 
 
 def test_segments_exactly_touch_eps_apart_still_have_a_normal():
@@ -266,3 +271,34 @@ def test_segments_exactly_touch_eps_apart_still_have_a_normal():
     robot = RobotCapsules(ARM.labels, ARM.joint_index, ARM.p0, ARM.p1, np.array([0.0]))
     ev = run(kinematics([(1.0, 0, 0)], [(0, 0, 0)]), (p0, p1, r, v0, v1), robot=robot)
     assert ev.v_rh[0, 0] == 0.0
+
+
+def test_approach_at_exactly_the_tolerance_is_compliant():
+    """Inside the v = 0 threshold (d = 0.05 m < C + Z_d + Z_r = 0.12 m, so v_max = 0) a robot
+    approaching at exactly tol_v = 1e-3 m/s is compliant (the bound ``v_rh <= v_max + tol_v``
+    is inclusive, in both forms); at 2e-3 m/s it is a violation."""
+    humans = vertical_humans(2, [(0.5, 0.25)])
+    ev = run(kinematics([(0, 1e-3, 0), (0, 2e-3, 0)], np.zeros((2, 3))), humans)
+    assert ev.distance[:, 0] == pytest.approx([0.05, 0.05], abs=1e-15)
+    assert ev.margin[0, 0] == 0.0
+    assert ev.violations[:, 0].tolist() == [1]
+    assert ev.forms_disagree == 0
+
+
+def test_rounding_at_the_bound_is_not_reported_as_a_disagreement():
+    """300 approaches within 1e-15 m/s of v_max + tol_v at separations from 0.15 to 1.3 m: the
+    inverse and forward forms of eq. (6) may round to opposite sides there, which is within
+    FORMS_AGREE (1e-9 m/s) and never counted as a numerical defect."""
+    from ssmcheck.iso15066.ssm import max_approach_speed
+
+    rng = np.random.default_rng(3)
+    K = 300
+    y = rng.uniform(0.35, 1.5, K)
+    d = (y - 0.1) - 0.1  # as the check computes it
+    v = max_approach_speed(d, 0.0, PARAMS) + PARAMS.tol_v + rng.uniform(-1e-15, 1e-15, K)
+    p0, p1, r, v0, v1 = vertical_humans(K, [(0.5, 0.0)])
+    p0[:, 0, 1] = p1[:, 0, 1] = y
+    ev = run(kinematics(np.column_stack([np.zeros(K), v, np.zeros(K)]), np.zeros((K, 3))),
+             (p0, p1, r, v0, v1))  # fmt: skip
+    assert np.abs(ev.margin[:, 0]).max() < 1e-12
+    assert ev.forms_disagree == 0

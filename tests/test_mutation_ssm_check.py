@@ -213,6 +213,9 @@ def test_closest_sample_is_that_of_the_smallest_separation():
     np.testing.assert_allclose(ev.distance[:, 0], ys - 0.2, atol=1e-15)
     assert ev.closest_sample == 3
     np.testing.assert_allclose(ev.robot_segments[2, 0], [[0, 0, 0], [1, 0, 0]])
+    checked = np.array([True, False, True, True, False])  # unchecked samples are skipped
+    ev = run(kinematics(np.zeros((K, 3)), np.zeros((K, 3))), (p0, p1, r, v0, v1), checked)
+    assert ev.closest_sample == 3
 
 
 def test_no_human_capsule_means_nothing_to_check():
@@ -288,7 +291,8 @@ def test_approach_at_exactly_the_tolerance_is_compliant():
 def test_rounding_at_the_bound_is_not_reported_as_a_disagreement():
     """300 approaches within 1e-15 m/s of v_max + tol_v at separations from 0.15 to 1.3 m: the
     inverse and forward forms of eq. (6) may round to opposite sides there, which is within
-    FORMS_AGREE (1e-9 m/s) and never counted as a numerical defect."""
+    FORMS_AGREE (1e-9 m/s) and never counted as a numerical defect; the pair is violated when
+    either form says so."""
     from ssmcheck.iso15066.ssm import max_approach_speed
 
     rng = np.random.default_rng(3)
@@ -302,3 +306,11 @@ def test_rounding_at_the_bound_is_not_reported_as_a_disagreement():
              (p0, p1, r, v0, v1))  # fmt: skip
     assert np.abs(ev.margin[:, 0]).max() < 1e-12
     assert ev.forms_disagree == 0
+    # a pair is violated when either form says so (the check's rule), forms by ssm.py
+    from ssmcheck.iso15066.ssm import required_separation
+
+    margin = max_approach_speed(d, 0.0, PARAMS) + PARAMS.tol_v - v
+    excess = v - PARAMS.tol_v
+    either = (margin < 0) | ((excess > 0) & (required_separation(excess, 0.0, PARAMS) > d))
+    assert ev.violations[:, 0].tolist() == np.flatnonzero(either).tolist()
+    assert ((margin < 0) != either).any()  # the forward form adds some here

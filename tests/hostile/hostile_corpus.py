@@ -1047,6 +1047,23 @@ def _sweep(p: Path, text: str | None = None, path: str | None = None) -> list[st
     return ["sweep", str(p / "ssmcheck.yaml"), "--grid", grid, "--out", str(p / "out")]
 
 
+URDF_PARSER = [
+    Case(
+        "urdf-two-values-for-xyz",
+        "urdf",
+        lambda p: _urdf(p, urdf(tip="1 2")),
+        needles=("bad.urdf", "joint[tip_joint].origin.xyz", "3 finite number"),
+    ),
+    Case(  # refused by urdfdom itself: its C++ lines are captured, the first one is quoted
+        "urdf-revolute-without-limit",
+        "urdf",
+        lambda p: _urdf(
+            p, urdf().replace('<limit lower="-2" upper="2" velocity="1" effort="1"/>', "")
+        ),
+        needles=("bad.urdf", "does not specify limits", "fix the URDF"),
+    ),
+]
+
 SWEEP = [
     Case(
         "sweep-grid-dev-zero",
@@ -1078,4 +1095,5 @@ CASES: list[Case] = [
     *CLI,
     *OTHER,
     *SWEEP,
+    *URDF_PARSER,
 ]

@@ -258,16 +258,19 @@ def load_robot(
         (*project_roots(urdf_path), share_directory()),
     )
     xml, continuous, mimic = _prepare_xml(urdf_path, root)
-    with captured_stderr() as native:
+    failure: Exception | None = None
+    with captured_stderr() as native:  # urdfdom prints its reasons on fd 2, several lines
         try:
             full_model = pin.buildModelFromXML(xml)
         except (RuntimeError, ValueError) as error:
-            detail = native.first_line() or str(error).strip()
-            raise RobotModelError(
-                f"pinocchio cannot build the model: {excerpt(detail, 80, quote=False)}",
-                file=urdf_path,
-                fix="fix the URDF element named there",
-            ) from error
+            failure = error
+    if failure is not None:
+        detail = native.first_line() or str(failure).strip()
+        raise RobotModelError(
+            f"pinocchio cannot build the model: {excerpt(detail, 80, quote=False)}",
+            file=urdf_path,
+            fix="fix the URDF element named there",
+        ) from failure
     try:
         with captured_stderr() as native:
             full_geometry = pin.buildGeomFromUrdfString(

@@ -5,8 +5,8 @@ urdfdom prints several lines of C++ diagnostics for a NaN and accepts a joint ax
 its own source file when a mesh is missing. Checked here instead, each with one line naming
 the element and the fix:
 
-- every numeric attribute (``xyz``, ``rpy``, limits, inertia, sizes, ``scale``) is a list of
-  finite numbers;
+- every numeric attribute (``xyz``, ``rpy``, limits, inertia, sizes, ``scale``) has its number
+  of values (3 for vectors, else 1), all finite;
 - every moving joint's ``<axis xyz>`` is non-zero;
 - every collision mesh resolves (``package://`` against the package folders, ``file://`` or a
   path relative to the URDF) to a regular file inside the allowed roots and no larger than
@@ -45,6 +45,7 @@ _NUMERIC = {
 
 
 _MOVING = ("revolute", "continuous", "prismatic")
+_COUNT = {"xyz": 3, "rpy": 3, "size": 3, "scale": 3}  # values per attribute; others: 1
 
 
 def _where(element: ET.Element, parents: dict[ET.Element, ET.Element]) -> str:
@@ -70,12 +71,13 @@ def check_numbers(urdf_path: Path, root: ET.Element) -> None:
                 values = [float(v) for v in text.split()]
             except ValueError:
                 values = None
-            if values is None or not values or not all(math.isfinite(v) for v in values):
+            count = _COUNT.get(attribute, 1)
+            if values is None or len(values) != count or not all(map(math.isfinite, values)):
                 raise RobotModelError(
-                    f"{attribute}={excerpt(text)} is not a list of finite numbers",
+                    f"{attribute}={excerpt(text)} is not {count} finite number(s)",
                     file=urdf_path,
                     field=f"{_where(element, parents)}.{attribute}",
-                    fix="give finite numbers (no NaN or inf)",
+                    fix=f"give {count} finite number(s) (no NaN or inf)",
                 )
             joint = parents.get(element)
             moving = joint is not None and joint.get("type") in _MOVING

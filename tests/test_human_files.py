@@ -68,7 +68,7 @@ def test_canonical_refuses_skeleton_and_applies_transform(tmp_path) -> None:
     """A skeleton makes no sense for canonical CSV; a transform moves its points."""
     path = tmp_path / "s.csv"
     path.write_text(SMALL)
-    with pytest.raises(HumanTraceError, match="skeleton applies only to Vicon"):
+    with pytest.raises(HumanTraceError, match="skeleton applies only to keypoint recordings"):
         load_human_trace(path, skeleton=REPO / "nothing.yaml")
     moved = load_human_trace(path, transform={"translation": [0, 0, 1]})
     assert_allclose(moved.p1[:, 0], [[1, 0, 2], [2, 0, 2]])

@@ -1,4 +1,5 @@
-"""``ssmcheck human``: inspect and convert recorded human motion (canonical CSV, Vicon)."""
+"""``ssmcheck human``: inspect and convert recorded human motion (canonical CSV, Vicon, Motive
+CSV, C3D, ROS 2 bags)."""
 
 from __future__ import annotations
 
@@ -25,8 +26,14 @@ Vec4 = tuple[float, float, float, float]
 SkeletonOpt = Annotated[
     Path | None,
     typer.Option(
-        "--skeleton", help="Skeleton YAML (Vicon only): keypoints -> capsules, radii [m]."
+        "--skeleton",
+        help="Skeleton YAML (keypoint recordings: Vicon, Motive, C3D, bag): keypoints -> "
+        "capsules, radii [m].",
     ),
+]
+FrameOpt = Annotated[
+    str | None,
+    typer.Option("--frame", help="ROS 2 bag with several TF trees: root frame of the person."),
 ]
 TransformOpt = Annotated[
     Path | None,
@@ -143,7 +150,10 @@ def _print_summary(summary: TraceSummary, max_gaps: int = 20) -> None:
 
 @human_app.command("inspect")
 def inspect(
-    file: Annotated[Path, typer.Argument(help="Canonical CSV or Vicon Nexus 'Objects' export.")],
+    file: Annotated[
+        Path,
+        typer.Argument(help="Canonical CSV, Vicon 'Objects' or Motive CSV, C3D, ROS 2 bag."),
+    ],
     as_json: Annotated[bool, typer.Option("--json", help="Print JSON instead of a table.")] = False,
     skeleton: SkeletonOpt = None,
     transform: TransformOpt = None,
@@ -156,6 +166,7 @@ def inspect(
     max_bridge: Annotated[
         float, typer.Option("--max-bridge", help="Longest gap bridged conservatively [s].")
     ] = GapPolicy.max_bridge,
+    frame: FrameOpt = None,
 ) -> None:
     """Format, rate, duration, segments, gaps and extent of a human trace.
 
@@ -168,6 +179,7 @@ def inspect(
         skeleton=skeleton,
         transform=_transform(transform, rpy_deg, quat_wxyz, translation),
         policy=GapPolicy(v_h_max=v_h_max, max_bridge=max_bridge),
+        frame=frame,
     )
     if as_json:
         typer.echo(json.dumps(summary.to_dict(), indent=2))
@@ -177,7 +189,7 @@ def inspect(
 
 @human_app.command("convert")
 def convert(
-    src: Annotated[Path, typer.Argument(help="Input trace (canonical CSV or Vicon export).")],
+    src: Annotated[Path, typer.Argument(help="Input trace (any format `inspect` reads).")],
     dst: Annotated[Path, typer.Argument(help="Output canonical CSV.")],
     skeleton: SkeletonOpt = None,
     transform: TransformOpt = None,
@@ -185,6 +197,7 @@ def convert(
     quat_wxyz: QuatOpt = None,
     translation: TranslationOpt = None,
     force: Annotated[bool, typer.Option("--force", help="Overwrite an existing output.")] = False,
+    frame: FrameOpt = None,
 ) -> None:
     """Write a human trace as canonical CSV (the input is never modified).
 
@@ -197,6 +210,7 @@ def convert(
         dst,
         skeleton=skeleton,
         transform=_transform(transform, rpy_deg, quat_wxyz, translation),
+        frame=frame,
         overwrite=force,
     )
     typer.echo(

@@ -2,8 +2,10 @@
 
 The verifier samples a trace offline (:meth:`HumanTrace.sample`); the controller measures it
 causally with latency (:meth:`HumanTrace.measure`) and predicts with constant velocity
-(:func:`predict`). Files: canonical CSV (:mod:`.canonical_csv`) and Vicon Nexus "Objects"
-exports (:mod:`.vicon`), both read by :func:`load_human_trace`.
+(:func:`predict`). Files: canonical CSV (:mod:`.canonical_csv`), Vicon Nexus "Objects"
+exports (:mod:`.vicon`), OptiTrack Motive CSV (:mod:`.motive`), C3D (:mod:`.c3d`) and ROS 2
+bags (:mod:`.ros_bag`), all read by :func:`load_human_trace`; the keypoint formats share
+:class:`KeypointRecording` (:mod:`.keypoints`).
 """
 
 from ssmcheck.human.canonical_csv import (
@@ -14,6 +16,7 @@ from ssmcheck.human.canonical_csv import (
 from ssmcheck.human.files import convert_human_trace, detect_format, load_human_trace
 from ssmcheck.human.gaps import Gap, GapPolicy
 from ssmcheck.human.inspect import TraceSummary, inspect_human_file, summarize_trace
+from ssmcheck.human.keypoints import KeypointRecording, keypoints_to_trace
 from ssmcheck.human.skeleton import (
     DEFAULT_SKELETON,
     SegmentSpec,
@@ -37,6 +40,7 @@ __all__ = [
     "GapPolicy",
     "HumanCapsules",
     "HumanTrace",
+    "KeypointRecording",
     "RigidTransform",
     "SegmentSpec",
     "Skeleton",
@@ -46,6 +50,7 @@ __all__ = [
     "detect_format",
     "format_canonical_csv",
     "inspect_human_file",
+    "keypoints_to_trace",
     "load_human_trace",
     "load_skeleton",
     "load_transform",

@@ -30,17 +30,17 @@ class TraceSummary:
 
     Attributes:
         file: the file inspected.
-        format: ``"canonical-csv"`` or ``"vicon-objects"``.
+        format: one of :data:`ssmcheck.human.files.FORMATS`.
         frames: number of frames K.
-        rate: frame rate [Hz] (Vicon: from the header; canonical: median of 1/dt).
+        rate: frame rate [Hz] (keypoint formats: from the file; canonical: median of 1/dt).
         start: first frame time [s].
         end: last frame time [s].
         duration: ``end - start`` [s].
         segments: (name, radius [m]) per segment.
-        keypoints: Vicon keypoint names (empty for canonical CSV).
+        keypoints: keypoint names of a keypoint recording (empty for canonical CSV).
         untracked_frames: frames in which at least one segment is untracked.
-        blank_rows: Vicon only: rows of the file with blank (occluded) keypoint cells, plus
-            frames missing from the file (None for canonical CSV).
+        blank_rows: keypoint formats: frames with an untracked (occluded) keypoint (Vicon:
+            plus frames missing from the file); None for canonical CSV.
         policy: the gap policy applied.
         gaps: every gap.
         bridged_count: gaps bridged conservatively.
@@ -201,13 +201,14 @@ def inspect_human_file(
     skeleton: SkeletonLike | None = None,
     transform: TransformLike | None = None,
     policy: GapPolicy | None = None,
+    frame: str | None = None,
 ) -> TraceSummary:
     """Load a human-trace file (any format) and summarise it.
 
     Raises:
         HumanTraceError: the file cannot be loaded.
     """
-    kind, trace, export = read_human_file(path, skeleton=skeleton, transform=transform)
+    kind, trace, export = read_human_file(path, skeleton=skeleton, transform=transform, frame=frame)
     return summarize_trace(
         trace,
         file=str(path),

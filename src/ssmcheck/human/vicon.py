@@ -28,6 +28,7 @@ import numpy as np
 
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.canonical_csv import NUMBER, parse_number, read_text_file
+from ssmcheck.human.keypoints import keypoints_to_trace
 from ssmcheck.human.skeleton import DEFAULT_SKELETON, Skeleton
 from ssmcheck.human.trace import HumanTrace
 from ssmcheck.human.transform import DEFAULT_TRANSFORM, RigidTransform
@@ -39,8 +40,6 @@ COLUMNS = ("RX", "RY", "RZ", "TX", "TY", "TZ")
 
 LENGTH_UNITS = {"mm": 1e-3, "cm": 1e-2, "m": 1.0}  # -> [m]
 ANGLE_UNITS = {"rad": 1.0, "deg": np.pi / 180.0}  # -> [rad]
-POSITION_DECIMALS = 9
-"""Imported positions are rounded to 1e-9 m, the resolution of the export (1e-6 mm)."""
 
 
 @dataclass(frozen=True, eq=False)
@@ -317,24 +316,10 @@ def vicon_to_trace(
         transform: mocap frame -> cell frame.
 
     Returns:
-        The trace; positions rounded to 1e-9 m (:data:`POSITION_DECIMALS`).
+        The trace; positions rounded to 1e-9 m
+        (:data:`ssmcheck.human.keypoints.POSITION_DECIMALS`).
 
     Raises:
         HumanTraceError: the skeleton needs keypoints the export does not have.
     """
-    try:
-        p0, p1 = skeleton.capsules(export.keypoint_positions())
-    except HumanTraceError as error:
-        raise HumanTraceError(
-            error.problem, file=export.source, field=error.field, fix=error.fix
-        ) from error
-    cell0 = np.round(transform.apply(p0), POSITION_DECIMALS)
-    cell1 = np.round(transform.apply(p1), POSITION_DECIMALS)
-    return HumanTrace(
-        t=export.t,
-        segments=skeleton.names,
-        p0=cell0,
-        p1=cell1,
-        radius=skeleton.radii,
-        source=export.source,
-    )
+    return keypoints_to_trace(export, skeleton, transform)

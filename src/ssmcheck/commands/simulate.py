@@ -30,6 +30,18 @@ def simulate_command(
     planned_csv: Annotated[
         Path | None, typer.Option("--planned-csv", help="Also write t, q, u as CSV.")
     ] = None,
+    planned_yaml: Annotated[
+        Path | None,
+        typer.Option(
+            "--planned-yaml", help="Also write the motion as a JointTrajectory message (YAML)."
+        ),
+    ] = None,
+    planned_bag: Annotated[
+        Path | None,
+        typer.Option(
+            "--planned-bag", help="Also write the motion as a ROS 2 bag (JointTrajectory)."
+        ),
+    ] = None,
     joint_limits: Annotated[
         Path | None,
         typer.Option(
@@ -61,7 +73,13 @@ def simulate_command(
     protected = {p.resolve() for p in (trajectory, human) if p.exists()}
     if cell is not None and cell.exists():
         protected.add(cell.resolve())
-    for target, option in ((output, "--output"), (planned_csv, "--planned-csv")):
+    targets = (
+        (output, "--output"),
+        (planned_csv, "--planned-csv"),
+        (planned_yaml, "--planned-yaml"),
+        (planned_bag, "--planned-bag"),
+    )
+    for target, option in targets:
         if target is None:
             continue
         if target.resolve() in protected:
@@ -110,6 +128,14 @@ def simulate_command(
             progress.update(task, completed=s)
 
         outcome = simulate(request, output, planned_csv=planned_csv, on_step=on_step)
+    if planned_yaml is not None or planned_bag is not None:
+        from ssmcheck.sim.trajectory_export import write_trajectory_bag, write_trajectory_yaml
+
+        joints = outcome.metadata.joint_names
+        if planned_yaml is not None:
+            write_trajectory_yaml(planned_yaml, outcome.table, joints)
+        if planned_bag is not None:
+            write_trajectory_bag(planned_bag, outcome.table, joints, overwrite=force)
     table = outcome.table
     meta = outcome.metadata
     duration = float(table["t"].iloc[-1])

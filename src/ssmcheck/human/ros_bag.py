@@ -207,6 +207,8 @@ def read_ros2_bag(path: str | Path, *, frame: str | None = None) -> KeypointReco
             TF roots without ``frame``. One line naming file, field and fix.
     """
     path = Path(path)
+    if not path.exists():
+        raise HumanTraceError("bag not found", file=path, field="bag", fix="check the path")
     files = [f for f in path.iterdir() if f.is_file()] if path.is_dir() else [path]
     size = sum(f.stat().st_size for f in files)
     if size > limit("human"):

@@ -2,8 +2,9 @@
 
 Everything is inline: the style sheet in ``<style>``, every figure as a base64 PNG data URI
 (``<img data-plot=KIND src="data:image/png;base64,...">``, kinds in
-:data:`ssmcheck.report.plots.PLOT_KINDS`); no script, font, or link to any address, so the file
-opens the same offline, from a CI artefact, or attached to an assessment.
+:data:`ssmcheck.report.plots.PLOT_KINDS`); no font or link to any address, so the file
+opens the same offline, from a CI artefact, or attached to an assessment. The only scripts are
+the 3-D replay's (:mod:`ssmcheck.report.replay`: plotly.js embedded, data inline).
 
 Readable at any length: a scenario shows its figures, checks, worst violation per check and
 plots first; its full violation list comes last with :data:`SHOWN_VIOLATION_ROWS` rows open
@@ -29,6 +30,7 @@ from ssmcheck.report.digest import (
 )
 from ssmcheck.report.overall import overall_verdict, scenario_verdict
 from ssmcheck.report.plots import PLOT_KINDS, render_plots
+from ssmcheck.report.replay import render_replays
 from ssmcheck.verify.result import Verdict, VerificationResult, Violation
 
 __all__ = ["MAX_VIOLATION_ROWS", "SHOWN_VIOLATION_ROWS", "render_html"]
@@ -166,7 +168,7 @@ def _violation_list(r: VerificationResult) -> str:
 _NUM = {0, 4, 5, 6}  # numeric columns of the violation table
 
 
-def _scenario(i: int, r: VerificationResult) -> str:
+def _scenario(i: int, r: VerificationResult, replay: str = "") -> str:
     reported = scenario_verdict(r)
     parts = [f'<h2 id="scenario-{i}">{escape(r.scenario)} {_badge(reported.verdict)}</h2>']
     parts.append(
@@ -195,6 +197,7 @@ def _scenario(i: int, r: VerificationResult) -> str:
             "<h3>Worst violation per check</h3>",
             _table([*_VIOLATION_HEADER, "detail", "count"], rows, {0, 4, 5, 6, 8}),
         ]
+    parts.append(replay)  # the 3-D replay (ssmcheck.report.replay), or a note
     if r.series is not None:
         parts.append("<h3>Plots</h3>")
         nobody = nobody_in_cell(r)
@@ -247,14 +250,16 @@ def render_html(
         f'<p class="note">ssmcheck {escape(__version__)} · generated {when} · '
         f"{len(results)} scenario(s)</p>",
     ]
+    script = ""
     if results:
         body.append(_overview(results))
-        body += [_scenario(i, r) for i, r in enumerate(results)]
+        script, replays = render_replays(results)
+        body += [_scenario(i, r, replays[i]) for i, r in enumerate(results)]
     else:
         body.append('<p class="msg">No scenario was verified.</p>')
     return (
         '<!DOCTYPE html>\n<html lang="en">\n<head>\n<meta charset="utf-8">\n'
-        f"<title>{escape(title)}</title>\n<style>{_STYLE}</style>\n</head>\n<body>\n"
+        f"<title>{escape(title)}</title>\n<style>{_STYLE}</style>\n{script}</head>\n<body>\n"
         + "\n".join(body)
         + "\n</body>\n</html>\n"
     )

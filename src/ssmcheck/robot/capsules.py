@@ -409,11 +409,17 @@ def default_cache_dir() -> Path:
 
 
 def capsule_cache_key(robot: RobotModel, links: Sequence[str]) -> str:
-    """SHA-256 of the URDF bytes, every mesh file's bytes, the fitted links and the algorithm."""
+    """SHA-256 of the URDF bytes (xacro: of its expansion), every mesh file's bytes, the fitted
+    links and the algorithm."""
+    from ssmcheck.robot.xacro import expand_xacro, is_xacro
+
     digest = hashlib.sha256()
     digest.update(FIT_ALGORITHM.encode())
     digest.update(b"\0urdf\0")
-    digest.update(Path(robot.urdf_path).read_bytes())
+    if is_xacro(robot.urdf_path):  # the expansion covers every included file
+        digest.update(expand_xacro(robot.urdf_path).encode())
+    else:
+        digest.update(Path(robot.urdf_path).read_bytes())
     mesh_paths = sorted(
         {
             obj.meshPath

@@ -106,12 +106,12 @@ def file_sha256(path: str | Path) -> str:
 def resolve_urdf(robot: str | Path) -> tuple[str, Path, str | None]:
     """Map a robot argument to ``(name, urdf_path, default_task_frame)``.
 
-    A value that names an existing file, or ends in ``.urdf``, is a path; anything else is a
-    catalog name.
+    A value that names an existing file, or ends in ``.urdf`` or ``.xacro``
+    (:mod:`ssmcheck.robot.xacro`), is a path; anything else is a catalog name.
     """
     text = str(robot)
     path = Path(text).expanduser()
-    if path.suffix.lower() in (".urdf", ".xml") or path.exists() or "/" in text:
+    if path.suffix.lower() in (".urdf", ".xml", ".xacro") or path.exists() or "/" in text:
         if not path.is_file():
             raise RobotModelError(
                 "URDF file not found", file=path, fix="check the path, or use a robot name"
@@ -122,7 +122,12 @@ def resolve_urdf(robot: str | Path) -> tuple[str, Path, str | None]:
 
 
 def _parse_urdf(urdf_path: Path) -> tuple[str, ET.Element]:
-    text = read_text(urdf_path, "urdf", error=RobotModelError, what="URDF")
+    from ssmcheck.robot.xacro import expand_xacro, is_xacro
+
+    if is_xacro(urdf_path):
+        text = expand_xacro(urdf_path)
+    else:
+        text = read_text(urdf_path, "urdf", error=RobotModelError, what="URDF")
     try:
         root = ET.fromstring(text)
     except ET.ParseError as error:

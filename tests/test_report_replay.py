@@ -16,10 +16,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from report_cases import fail_result
 
 from ssmcheck.report.html import render_html
 from ssmcheck.report.replay import MAX_FRAMES, build_replay, render_replays
-from tests.report_cases import fail_result
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -85,7 +85,7 @@ def test_replay_page_in_headless_chromium(verified) -> None:
     """The report loads from file:// with no JS error and no request to any address; the
     scene is drawn (many colours, not blank); moving the slider to the closest approach
     changes the robot mesh, the caption and the picture; Play advances the frames."""
-    from tests.chromium_cdp import Chromium
+    from chromium_cdp import Chromium
 
     _, report = verified
     with Chromium() as browser:

@@ -128,3 +128,26 @@ def test_load_transform_file(tmp_path) -> None:
     assert "\n" not in str(info.value) and str(bad) in str(info.value)
     with pytest.raises(HumanTraceError, match="cannot read transform file"):
         load_transform(tmp_path / "missing.yaml")
+
+
+def test_placement_units_are_explicit() -> None:
+    """`unit: mm` scales the translation (650 mm = 0.65 m); an unknown unit is refused with
+    the field named; no unit means metres."""
+    mm = transform_from_mapping({"unit": "mm", "translation": [650, 0, -20]})
+    np.testing.assert_allclose(mm.translation, [0.65, 0.0, -0.02])
+    np.testing.assert_allclose(
+        transform_from_mapping({"translation": [0.65, 0, 0]}).translation, [0.65, 0, 0]
+    )
+    with pytest.raises(HumanTraceError, match="unknown length unit 'inch'") as info:
+        transform_from_mapping({"unit": "inch", "translation": [1, 0, 0]})
+    assert info.value.field == "unit"
+
+
+def test_translation_in_mm_given_as_metres_is_refused(tmp_path) -> None:
+    """650 'm' (really mm) is a unit mix-up: refused, naming the file, the field and the fix."""
+    path = tmp_path / "placement.yaml"
+    path.write_text("rotation: {rpy_deg: [0, 0, 90]}\ntranslation: [650, 0, 0]\n")
+    with pytest.raises(HumanTraceError, match="650 m from the cell origin") as info:
+        load_transform(path)
+    assert info.value.field == "translation" and "unit: mm" in str(info.value)
+    assert "placement.yaml" in str(info.value)

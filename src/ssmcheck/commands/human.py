@@ -148,6 +148,23 @@ def _print_summary(summary: TraceSummary, max_gaps: int = 20) -> None:
             console.print(f"... and {len(summary.gaps) - max_gaps} more gaps (see --json)")
 
 
+def _print_approach(approach) -> None:
+    """The closest approach to the nominal motion, one line each."""
+    first, last = approach.recording
+    typer.echo(
+        f"nominal robot motion {approach.nominal_duration:.2f} s ({approach.samples} samples); "
+        f"person known at {approach.overlap} of them (recording {first:.2f} .. {last:.2f} s)"
+    )
+    if approach.distance is None:
+        typer.echo("closest approach: none (the person is never in the cell during the motion)")
+        return
+    typer.echo(
+        f"closest approach: {approach.distance:.3f} m at t = {approach.t:.2f} s between "
+        f"{approach.robot_capsule} and {approach.human_segment} "
+        f"(robot {_xyz(approach.robot_point)}, person {_xyz(approach.human_point)} m)"
+    )
+
+
 @human_app.command("inspect")
 def inspect(
     file: Annotated[
@@ -167,24 +184,55 @@ def inspect(
         float, typer.Option("--max-bridge", help="Longest gap bridged conservatively [s].")
     ] = GapPolicy.max_bridge,
     frame: FrameOpt = None,
+    robot: Annotated[
+        str | None,
+        typer.Option("--robot", help="With --trajectory: robot (name, URDF or xacro)."),
+    ] = None,
+    trajectory: Annotated[
+        Path | None,
+        typer.Option(
+            "--trajectory", help="With --robot: print the closest approach to its nominal motion."
+        ),
+    ] = None,
+    cell: Annotated[
+        Path | None, typer.Option("--cell", help="With --robot: cell YAML (base pose, period).")
+    ] = None,
 ) -> None:
-    """Format, rate, duration, segments, gaps and extent of a human trace.
+    """Format, rate, duration, segments, gaps and extent of a human trace; with --robot and
+    --trajectory also its closest approach to the robot's nominal motion.
 
     \b
     Example:
       ssmcheck human inspect human_traces/handover_0.csv --json
     """
+    if (robot is None) != (trajectory is None) or (cell is not None and robot is None):
+        raise UsageError(
+            "--robot and --trajectory (and --cell) go together",
+            field="--robot" if robot is None else "--trajectory",
+            fix="give both --robot and --trajectory to see the closest approach",
+        )
+    placement = _transform(transform, rpy_deg, quat_wxyz, translation)
+    policy = GapPolicy(v_h_max=v_h_max, max_bridge=max_bridge)
     summary = inspect_human_file(
-        file,
-        skeleton=skeleton,
-        transform=_transform(transform, rpy_deg, quat_wxyz, translation),
-        policy=GapPolicy(v_h_max=v_h_max, max_bridge=max_bridge),
-        frame=frame,
+        file, skeleton=skeleton, transform=placement, policy=policy, frame=frame
     )
+    approach = None
+    if robot is not None and trajectory is not None:
+        from ssmcheck.cell import load_cell
+        from ssmcheck.human.files import load_human_trace
+        from ssmcheck.sim.approach import closest_approach
+
+        trace = load_human_trace(file, skeleton=skeleton, transform=placement, frame=frame)
+        approach = closest_approach(trace, robot, trajectory, load_cell(cell))
     if as_json:
-        typer.echo(json.dumps(summary.to_dict(), indent=2))
+        data = summary.to_dict()
+        if approach is not None:
+            data["closest_approach"] = approach.to_dict()
+        typer.echo(json.dumps(data, indent=2))
     else:
         _print_summary(summary)
+        if approach is not None:
+            _print_approach(approach)
 
 
 @human_app.command("convert")

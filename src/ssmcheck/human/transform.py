@@ -144,6 +144,7 @@ class RigidTransform:
     def to_mapping(self) -> dict[str, Any]:
         """The transform as a YAML-ready mapping (rotation as a 3x3 matrix)."""
         return {
+            "unit": "m",
             "rotation": {"matrix": self.rotation.tolist()},
             "translation": self.translation.tolist(),
         }
@@ -160,6 +161,9 @@ DEFAULT_TRANSFORM = RigidTransform.from_rpy((0.0, 0.0, 90.0), (0.65, 0.0, 0.0), 
 
 
 _ROTATION_KEYS = ("quaternion_wxyz", "rpy", "rpy_deg", "matrix")
+_LENGTH_UNITS = {"m": 1.0, "cm": 1e-2, "mm": 1e-3}  # -> [m]
+MAX_TRANSLATION = 50.0
+"""Farthest placement of the mocap origin from the cell origin [m] (beyond: a unit mix-up)."""
 
 
 def transform_from_mapping(data: Any, *, file: str | Path | None = None) -> RigidTransform:
@@ -167,15 +171,20 @@ def transform_from_mapping(data: Any, *, file: str | Path | None = None) -> Rigi
 
     Format::
 
-        translation: [x, y, z]                # [m], default [0, 0, 0]
+        unit: m                               # length unit of translation: m, cm or mm
+        translation: [x, y, z]                # [unit], default [0, 0, 0]
         rotation:                             # exactly one of:
           quaternion_wxyz: [w, x, y, z]       # unit quaternion
           rpy_deg: [roll, pitch, yaw]         # [deg], R = Rz(yaw) Ry(pitch) Rx(roll)
           rpy: [roll, pitch, yaw]             # [rad]
           matrix: [[...], [...], [...]]       # rotation matrix
 
+    ``unit`` defaults to ``m``; a translation farther than :data:`MAX_TRANSLATION` from the
+    cell origin is refused as a likely unit mix-up.
+
     Raises:
-        HumanTraceError: unknown keys, wrong lengths, non-unit quaternion.
+        HumanTraceError: unknown keys or unit, wrong lengths, non-unit quaternion, a
+            translation beyond :data:`MAX_TRANSLATION`.
     """
     if not isinstance(data, Mapping):
         raise HumanTraceError(
@@ -183,12 +192,28 @@ def transform_from_mapping(data: Any, *, file: str | Path | None = None) -> Rigi
             file=file,
             fix="see human_traces/README.md for the format",
         )
-    unknown = sorted(set(map(str, data)) - {"rotation", "translation"})
+    unknown = sorted(set(map(str, data)) - {"rotation", "translation", "unit"})
     if unknown:
         raise HumanTraceError(
-            f"unknown key(s) {unknown}", file=file, fix="use only 'rotation' and 'translation'"
+            f"unknown key(s) {unknown}",
+            file=file,
+            fix="use only 'rotation', 'translation' and 'unit'",
+        )
+    unit = data.get("unit", "m")
+    if unit not in _LENGTH_UNITS:
+        raise HumanTraceError(
+            f"unknown length unit {unit!r}", file=file, field="unit", fix="use m, cm or mm"
         )
     translation = _vector(data.get("translation", [0.0, 0.0, 0.0]), 3, "translation", file)
+    translation = translation * _LENGTH_UNITS[unit]
+    if np.linalg.norm(translation) > MAX_TRANSLATION:
+        raise HumanTraceError(
+            f"translation is {np.linalg.norm(translation):.4g} m from the cell origin",
+            file=file,
+            field="translation",
+            fix=f"a cell spans metres: state the unit of the numbers (unit: mm) "
+            f"or correct them (at most {MAX_TRANSLATION:g} m)",
+        )
     rotation = data.get("rotation", {"matrix": np.eye(3).tolist()})
     if not isinstance(rotation, Mapping) or len(rotation) != 1:
         raise HumanTraceError(

@@ -92,11 +92,11 @@ def build_replay(result: VerificationResult) -> ReplayScene:
         SsmcheckError: the run file or an input cannot be loaded.
     """
     from ssmcheck.cell import CellSettings
-    from ssmcheck.geometry.capsule_distance import pairwise_capsule_distance
     from ssmcheck.human import load_human_trace
     from ssmcheck.robot.capsules import Capsule, capsule_endpoints_world, capsule_labels
     from ssmcheck.robot.catalog import NAMED_ROBOTS, named_robot_urdf
     from ssmcheck.robot.model import load_robot
+    from ssmcheck.sim.approach import closest_pairs
     from ssmcheck.sim.run_file import read_run
 
     run = read_run(Path(result.run_path))
@@ -121,20 +121,12 @@ def build_replay(result: VerificationResult) -> ReplayScene:
     policy = CellSettings.model_validate(meta.cell).gaps.policy()
     human = trace.sample(t, policy)
     h0, h1, h_radius = (np.array(a, dtype=float) for a in (human.p0, human.p1, human.radius))
-    f, n_h = t.size, len(trace.segments)
-    closest = np.full((f, 2, 3), np.nan)
-    distance = np.full(f, np.nan)
-    pair = [""] * f
+    pairs = closest_pairs(r0, r1, r_radius, h0, h1, h_radius)
     labels = tuple(capsule_labels([c.link for c in caps]))
-    if n_h and caps:
-        d = pairwise_capsule_distance(r0, r1, r_radius, h0, h1, np.nan_to_num(h_radius))
-        dist = np.where(np.isfinite(d.distance), d.distance, np.inf)  # (F, R, H)
-        for k in range(f):
-            i, j = np.unravel_index(int(np.argmin(dist[k])), dist[k].shape)
-            if np.isfinite(dist[k, i, j]):
-                closest[k] = [d.ca[k, i, j], d.cb[k, i, j]]
-                distance[k] = dist[k, i, j]
-                pair[k] = f"{labels[i]} - {trace.segments[j]}"
+    pair = tuple(
+        f"{labels[i]} - {trace.segments[j]}" if i >= 0 else ""
+        for i, j in zip(pairs.robot, pairs.human, strict=True)
+    )
     series = result.series
     empty = np.zeros((0, 3))
     ee_path = series.ee_position if series is not None else empty
@@ -150,9 +142,9 @@ def build_replay(result: VerificationResult) -> ReplayScene:
         human_p0=h0,
         human_p1=h1,
         human_radius=h_radius,
-        closest=closest,
-        distance=distance,
-        pair=tuple(pair),
+        closest=np.stack([pairs.robot_point, pairs.human_point], axis=1),
+        distance=pairs.distance,
+        pair=pair,
         ee_path=np.asarray(ee_path, dtype=float),
         desired_path=np.asarray(desired, dtype=float),
         ee=np.asarray(ee, dtype=float),

@@ -134,3 +134,30 @@ def test_bad_files_name_field(text: str, field: str, problem: str) -> None:
         parse_motive_csv(text, file="take.csv")
     assert info.value.field == field and info.value.file == "take.csv"
     assert "\n" not in str(info.value)
+
+
+def test_cli_exit_2_and_placement_required(tmp_path: Path) -> None:
+    """`human inspect` on a Motive export: without a placement, exit 2 naming 'transform';
+    with a placement but a broken unit, exit 2 naming 'Length Units'; one line each."""
+    import subprocess
+    import sys
+
+    take = tmp_path / "take.csv"
+    take.write_text(motive_text(), newline="")
+    placement = tmp_path / "placement.yaml"
+    placement.write_text("unit: m\nrotation: {rpy_deg: [90, 0, 0]}\ntranslation: [1, 0, 0]\n")
+
+    def inspect(*extra: str) -> subprocess.CompletedProcess:
+        return subprocess.run(
+            [sys.executable, "-m", "ssmcheck", "human", "inspect", str(take), *extra],
+            capture_output=True,
+            text=True,
+            timeout=120,
+        )
+
+    proc = inspect()
+    assert proc.returncode == 2 and "transform: a motive-csv recording" in proc.stderr
+    take.write_text(motive_text("Furlongs"), newline="")
+    proc = inspect("--transform", str(placement))
+    assert proc.returncode == 2 and "Length Units: unknown length unit" in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1 and "take.csv" in proc.stderr

@@ -51,7 +51,7 @@ __all__ = [
 
 PROJECT_FILE = "ssmcheck.yaml"
 ControllerName = Literal["mpc", "scaling", "nominal"]
-_HUMAN_OPTIONS = ("skeleton", "transform")
+_HUMAN_OPTIONS = ("skeleton", "transform", "frame")
 
 
 class _Strict(BaseModel):
@@ -318,7 +318,8 @@ def _glob(pattern: str, folder: Path, path: Path, field: str, roots: tuple[Path,
 def _human_options(
     options: dict[str, Any], folder: Path, path: Path, field: str, roots: tuple[Path, ...]
 ):
-    """``skeleton``: a YAML path; ``transform``: a YAML path or an inline mapping."""
+    """``skeleton``: a YAML path; ``transform``: a YAML path or an inline mapping; ``frame``:
+    the TF root frame of a ROS 2 bag (a name)."""
     from ssmcheck.errors import HumanTraceError
     from ssmcheck.human.transform import transform_from_mapping
 
@@ -331,6 +332,9 @@ def _human_options(
                 field=f"{field}.{key}",
                 fix=f"human_options keys are {', '.join(_HUMAN_OPTIONS)}",
             )
+        if key == "frame" and isinstance(value, str):
+            out[key] = value
+            continue
         if isinstance(value, str):
             out[key] = str(_file(value, folder, path, f"{field}.{key}", roots))
             continue

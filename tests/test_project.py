@@ -209,3 +209,10 @@ def test_joint_limit_overrides(folder):
         load_project(write(folder, BASE + "joint_limits: {panda_joint4: {uper: 1}}\n"))
     with pytest.raises(ProjectError, match=r"joint_limits\.panda_joint1\.velocity"):
         load_project(write(folder, BASE + "joint_limits: {panda_joint1: {velocity: 0}}\n"))
+
+
+def test_human_options_take_a_bag_frame_name(folder):
+    """human_options.frame (ROS 2 bags: the TF root) is a frame name, not a file (issue 13)."""
+    text = BASE + "    human_options: {frame: map}\n"
+    project = load_project(write(folder, text))
+    assert all(s.human_options == {"frame": "map"} for s in project.scenarios)

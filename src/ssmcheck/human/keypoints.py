@@ -10,14 +10,17 @@ with a :class:`~ssmcheck.human.transform.RigidTransform`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Protocol
 
 import numpy as np
 
 from ssmcheck.errors import HumanTraceError
+from ssmcheck.human.canonical_csv import parse_number
 from ssmcheck.human.skeleton import Skeleton
 from ssmcheck.human.trace import HumanTrace
 from ssmcheck.human.transform import RigidTransform
+from ssmcheck.io.excerpt import excerpt
 
 POSITION_DECIMALS = 9
 """Imported positions are rounded to 1e-9 m (below every export's resolution)."""
@@ -102,12 +105,42 @@ class KeypointRecording:
         return {name: self.positions[:, i] for i, name in enumerate(self.keypoints)}
 
 
+def parse_triple(
+    cells: list[str], *, file: str | Path, line: int, what: str, field: str, names: list[str]
+) -> np.ndarray | None:
+    """Three numbers from three CSV cells, or None when all three are blank (lost object).
+
+    Args:
+        cells: the three cells ("" is blank).
+        file, line: where they are (for messages).
+        what: the quantity, e.g. ``"position of 'RHand'"``.
+        field: the three cells' field name for a partially blank triple.
+        names: each cell's field name for a cell that is not a number.
+
+    Raises:
+        HumanTraceError: partially blank, or a cell that is not a plain finite number.
+    """
+    blank = [c == "" for c in cells]
+    if all(blank):
+        return None
+    if any(blank):
+        raise HumanTraceError(
+            f"line {line}: {what} is partially blank",
+            file=file,
+            field=field,
+            fix="a lost object has all its cells blank",
+        )
+    return np.array(
+        [parse_number(c, file=file, line=line, field=n) for c, n in zip(cells, names, strict=True)]
+    )
+
+
 def length_scale(unit: str, *, file: str, field: str) -> float:
     """Metres per ``unit`` (``mm``, ``Millimeters``, ...), or a HumanTraceError naming the field."""
     scale = LENGTH_UNITS.get(unit.strip().lower())
     if scale is None:
         raise HumanTraceError(
-            f"unknown length unit {unit!r}",
+            f"unknown length unit {excerpt(unit)}",
             file=file,
             field=field,
             fix="the file must state its length unit as m, cm or mm",

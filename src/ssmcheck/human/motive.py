@@ -30,7 +30,8 @@ import numpy as np
 
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.canonical_csv import parse_number, read_text_file
-from ssmcheck.human.keypoints import KeypointRecording, length_scale, median_rate
+from ssmcheck.human.keypoints import KeypointRecording, length_scale, median_rate, parse_triple
+from ssmcheck.io.excerpt import excerpt
 
 FIRST_CELL = "Format Version"
 """First cell of a Motive CSV export with its header."""
@@ -53,7 +54,7 @@ def _row(rows: list[list[str]], index: int, label: str, file: str) -> list[str]:
     got = row[1].strip() if len(row) > 1 else ""
     if got != label:
         raise HumanTraceError(
-            f"line {index + 1}: second cell is {got!r}, expected {label!r}",
+            f"line {index + 1}: second cell is {excerpt(got)}, expected {label!r}",
             file=file,
             field="header",
             fix=_FIX,
@@ -88,7 +89,7 @@ def parse_motive_csv(text: str, *, file: str | Path) -> KeypointRecording:
     space = meta.get("Coordinate Space", "Global")
     if space != "Global":
         raise HumanTraceError(
-            f"coordinate space {space!r}: bone positions relative to their parent bone",
+            f"coordinate space {excerpt(space)}: bone positions relative to their parent bone",
             file=file,
             field="Coordinate Space",
             fix="export with 'Coordinate Space: Global'",
@@ -119,7 +120,7 @@ def parse_motive_csv(text: str, *, file: str | Path) -> KeypointRecording:
         cols = columns[name]
         if len(cols) != 3 or [cell(axes, c) for c in cols] != ["X", "Y", "Z"]:
             raise HumanTraceError(
-                f"object {name!r} has position columns {[cell(axes, c) for c in cols]}, "
+                f"object {excerpt(name)} has {len(cols)} position columns "
                 "expected X, Y, Z once (two objects with this name?)",
                 file=file,
                 field=f"{name} Position",
@@ -149,20 +150,16 @@ def parse_motive_csv(text: str, *, file: str | Path) -> KeypointRecording:
             )
         t[r] = parse_number(row[1].strip(), file=file, line=line, field="Time (Seconds)")
         for i, name in enumerate(order):
-            triple = [row[c].strip() for c in index[i]]
-            if not any(triple):
-                continue
-            if not all(triple):
-                raise HumanTraceError(
-                    f"line {line}: position of {name!r} is partially blank",
-                    file=file,
-                    field=f"{name} Position",
-                    fix="a lost object has all its cells blank",
-                )
-            for j, value in enumerate(triple):
-                xyz[r, i, j] = parse_number(
-                    value, file=file, line=line, field=f"{name} Position {'XYZ'[j]}"
-                )
+            triple = parse_triple(
+                [row[c].strip() for c in index[i]],
+                file=file,
+                line=line,
+                what=f"position of {excerpt(name)}",
+                field=f"{name} Position",
+                names=[f"{name} Position {axis}" for axis in "XYZ"],
+            )
+            if triple is not None:
+                xyz[r, i] = triple
         if r > 0 and t[r] <= t[r - 1]:
             raise HumanTraceError(
                 f"line {line}: time {t[r]:g} s does not increase (previous {t[r - 1]:g} s)",

@@ -149,7 +149,8 @@ def _read_messages(path: Path):
                     child, parent = tf.child_frame_id, tf.header.frame_id
                     if parents.setdefault(child, parent) != parent:
                         raise HumanTraceError(
-                            f"TF frame {child!r} has two parents ({parents[child]!r}, {parent!r})",
+                            f"TF frame {excerpt(child)} has two parents "
+                            f"({excerpt(parents[child])}, {excerpt(parent)})",
                             file=path,
                             field=f"{conn.topic}.child_frame_id",
                             fix="a TF tree gives every frame exactly one parent",
@@ -181,7 +182,7 @@ def _root_of(frame: str, parents: dict[str, str]) -> str:
     while frame in parents:
         frame = parents[frame]
         if frame in seen:
-            raise HumanTraceError(f"the TF tree has a cycle through {frame!r}", field="/tf")
+            raise HumanTraceError(f"the TF tree has a cycle through {excerpt(frame)}", field="/tf")
         seen.add(frame)
     return frame
 
@@ -258,7 +259,7 @@ def read_ros2_bag(path: str | Path, *, frame: str | None = None) -> KeypointReco
         root = frame if frame is not None else found[0]
         if root not in found:
             raise HumanTraceError(
-                f"no TF tree has the root {root!r}",
+                f"no TF tree has the root {excerpt(root)}",
                 file=path,
                 field="frame",
                 fix=f"choose one of {found}",

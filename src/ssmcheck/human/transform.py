@@ -202,7 +202,7 @@ def transform_from_mapping(data: Any, *, file: str | Path | None = None) -> Rigi
     unit = data.get("unit", "m")
     if unit not in _LENGTH_UNITS:
         raise HumanTraceError(
-            f"unknown length unit {unit!r}", file=file, field="unit", fix="use m, cm or mm"
+            f"unknown length unit {excerpt(unit)}", file=file, field="unit", fix="use m, cm or mm"
         )
     translation = _vector(data.get("translation", [0.0, 0.0, 0.0]), 3, "translation", file)
     translation = translation * _LENGTH_UNITS[unit]

@@ -28,7 +28,7 @@ import numpy as np
 
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.canonical_csv import NUMBER, parse_number, read_text_file
-from ssmcheck.human.keypoints import keypoints_to_trace
+from ssmcheck.human.keypoints import keypoints_to_trace, parse_triple
 from ssmcheck.human.skeleton import DEFAULT_SKELETON, Skeleton
 from ssmcheck.human.trace import HumanTrace
 from ssmcheck.human.transform import DEFAULT_TRANSFORM, RigidTransform
@@ -253,21 +253,16 @@ def parse_vicon_objects(text: str, *, file: str | Path) -> ViconExport:
         for i, name in enumerate(keypoints):  # slow path, to name the offending cell
             cells = row[2 + 6 * i : 8 + 6 * i]
             for part, offset in (("rotation", 0), ("translation", 3)):
-                triple = cells[offset : offset + 3]
-                blank = [c == "" for c in triple]
-                if all(blank):
-                    continue
-                if any(blank):
-                    raise HumanTraceError(
-                        f"line {line}: {part} of {excerpt(name)} is partially blank",
-                        file=file,
-                        field=f"{name} {'/'.join(COLUMNS[offset : offset + 3])}",
-                        fix="a lost object has all its cells blank",
-                    )
-                for j, cell in enumerate(triple):
-                    values[r, i, offset + j] = parse_number(
-                        cell, file=file, line=line, field=f"{name} {COLUMNS[offset + j]}"
-                    )
+                triple = parse_triple(
+                    cells[offset : offset + 3],
+                    file=file,
+                    line=line,
+                    what=f"{part} of {excerpt(name)}",
+                    field=f"{name} {'/'.join(COLUMNS[offset : offset + 3])}",
+                    names=[f"{name} {c}" for c in COLUMNS[offset : offset + 3]],
+                )
+                if triple is not None:
+                    values[r, i, offset : offset + 3] = triple
     first = int(frame[0])
     if int(frame[-1]) - first + 1 > 2 * k + max_gap:  # memory stays proportional to the file
         raise HumanTraceError(

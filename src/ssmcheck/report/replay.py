@@ -10,7 +10,8 @@ at most :data:`MAX_FRAMES` frames evenly spaced over the run plus the sample of 
 approach. The closest pair per frame is the pair of capsule points of smallest surface
 distance [m]. The path is the verifier's recomputed end-effector position and
 ``x_des(s)``. Capsule surfaces are meshed in the browser from segment endpoints and radii,
-which keeps the page small (about 30 kB of data per 100 frames).
+which keeps the page small (186 kB of data for 201 frames of the Panda and a one-arm
+person; plotly.js adds 4.6 MB once per report).
 
 A replay that cannot be built (run file or inputs missing or changed) is replaced by a note;
 the rest of the report is unaffected.

@@ -116,3 +116,25 @@ def test_replay_page_in_headless_chromium(verified) -> None:
         )
         browser.wait_for("+document.querySelector('.replay').dataset.frame >= 3", timeout=30)
         assert browser.errors == []
+
+
+@pytest.mark.slow
+def test_changed_human_file_gives_a_note(verified, tmp_path) -> None:
+    """A run whose human file no longer has the recorded SHA-256 is not replayed with the new
+    motion: the section is a note naming the change."""
+    import dataclasses
+
+    from ssmcheck.sim.run_file import read_run, write_run
+
+    result, _ = verified
+    run = read_run(Path(result.run_path))
+    copy = tmp_path / "human.csv"
+    copy.write_text(Path(run.metadata.human.path).read_text() + "\n")
+    meta = run.metadata.model_copy(
+        update={"human": run.metadata.human.model_copy(update={"path": str(copy)})}
+    )
+    moved = tmp_path / "run.parquet"
+    write_run(moved, run.table, meta)
+    _, sections = render_replays([dataclasses.replace(result, run_path=str(moved))])
+    assert sections[0].startswith('<p class="note">No 3-D replay: ')
+    assert "human file changed since the run" in sections[0]

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ssmcheck.errors import SsmcheckError
+from ssmcheck.errors import RunFileError, SsmcheckError
 from ssmcheck.verify.result import VerificationResult
 
 __all__ = ["MAX_FRAMES", "ReplayScene", "build_replay", "render_replays"]
@@ -96,12 +96,20 @@ def build_replay(result: VerificationResult) -> ReplayScene:
     from ssmcheck.human import load_human_trace
     from ssmcheck.robot.capsules import Capsule, capsule_endpoints_world, capsule_labels
     from ssmcheck.robot.catalog import NAMED_ROBOTS, named_robot_urdf
-    from ssmcheck.robot.model import load_robot
+    from ssmcheck.robot.model import file_sha256, load_robot
     from ssmcheck.sim.approach import closest_pairs
     from ssmcheck.sim.run_file import read_run
 
     run = read_run(Path(result.run_path))
     meta = run.metadata
+    for role, entry in (("human", meta.human), ("trajectory", meta.trajectory)):
+        if file_sha256(entry.path) != entry.sha256:
+            raise RunFileError(
+                f"the {role} file changed since the run",
+                file=entry.path,
+                field=f"metadata.{role}.sha256",
+                fix="re-run `ssmcheck simulate` to replay it",
+            )
     urdf: str | Path = meta.urdf.path
     if not Path(urdf).is_file() and meta.robot.lower() in NAMED_ROBOTS:
         urdf = named_robot_urdf(meta.robot)[1]

@@ -105,13 +105,24 @@ def test_pose_topics_interpolated_onto_the_most_frequent_body(tmp_path: Path) ->
 
 
 def test_long_silence_is_a_gap_not_an_interpolation(tmp_path: Path) -> None:
-    """Two samples 40 ms apart (4 periods > MAX_BRIDGE_PERIODS = 2) are not bridged."""
+    """Two samples 40 ms apart (4 periods > MAX_BRIDGE_PERIODS = 1.5) are not bridged."""
     hand = [(T0 + k * 10 * MS, (0.0, 0.0, 1.0)) for k in range(5)]
     head = [(T0, (0.0, 0.0, 1.6)), (T0 + 40 * MS, (0.4, 0.0, 1.6))]
     rec = read_ros2_bag(write_poses(tmp_path / "bag", {"hand": hand, "head": head}))
     i = rec.keypoints.index("head")
     assert not np.isnan(rec.positions[[0, 4], i]).any()
     assert np.isnan(rec.positions[1:4, i]).all()
+
+
+def test_one_dropped_message_is_a_gap(tmp_path: Path) -> None:
+    """A body that skips one 100 Hz message (20 ms between its samples, 2 periods) is
+    untracked at the frame it missed: the gap policy, not interpolation, decides."""
+    hand = [(T0 + k * 10 * MS, (0.0, 0.0, 1.0)) for k in range(5)]
+    head = [(T0 + k * 10 * MS, (0.0, 0.0, 1.6)) for k in (0, 1, 3, 4)]
+    rec = read_ros2_bag(write_poses(tmp_path / "bag", {"hand": hand, "head": head}))
+    i = rec.keypoints.index("head")
+    assert np.isnan(rec.positions[2, i]).all()
+    assert not np.isnan(rec.positions[[0, 1, 3, 4], i]).any()
 
 
 def test_mcap_storage_and_single_file(tmp_path: Path) -> None:

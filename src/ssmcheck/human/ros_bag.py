@@ -37,8 +37,10 @@ from ssmcheck.io.limits import limit
 
 POSE = "geometry_msgs/msg/PoseStamped"
 TF = "tf2_msgs/msg/TFMessage"
-MAX_BRIDGE_PERIODS = 2.0
-"""Longest interval between two samples [frame periods] over which a keypoint is interpolated."""
+MAX_BRIDGE_PERIODS = 1.5
+"""Longest interval between two samples [frame periods] over which a keypoint is interpolated:
+neighbouring samples of a body published with an offset, never across a dropped message
+(that is a gap, for the gap policy to bridge conservatively or to call the human unknown)."""
 _FIX = "record the person as geometry_msgs/PoseStamped per body or as tf2_msgs/TFMessage frames"
 
 

@@ -112,6 +112,8 @@ def binary_format(path: Path) -> str | None:
     """``"c3d"`` or ``"ros2-bag"`` from a path's first bytes (None: a text format, if any)."""
     if path.is_dir():
         return ROS2_BAG if is_ros2_bag(path, b"") else None
+    if not path.is_file():  # missing, FIFO, device: the text reader refuses it (never opened)
+        return None
     try:
         with path.open("rb") as handle:
             head = handle.read(16)

@@ -34,6 +34,7 @@ from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.keypoints import KeypointRecording, median_rate
 from ssmcheck.io.excerpt import excerpt
 from ssmcheck.io.limits import limit
+from ssmcheck.io.paths import refuse_special
 
 POSE = "geometry_msgs/msg/PoseStamped"
 TF = "tf2_msgs/msg/TFMessage"
@@ -212,6 +213,8 @@ def read_ros2_bag(path: str | Path, *, frame: str | None = None) -> KeypointReco
     path = Path(path)
     if not path.exists():
         raise HumanTraceError("bag not found", file=path, field="bag", fix="check the path")
+    if not path.is_dir():
+        refuse_special(path, error=HumanTraceError, what="bag file", field="bag")
     files = [f for f in path.iterdir() if f.is_file()] if path.is_dir() else [path]
     size = sum(f.stat().st_size for f in files)
     if size > limit("human"):

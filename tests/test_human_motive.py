@@ -83,14 +83,18 @@ def test_positions_units_names_and_occlusion() -> None:
 def test_metres_and_trace(tmp_path: Path) -> None:
     """A file in metres is not scaled; a Y-up Motive recording placed z-up by rpy (90, 0, 0):
     (x, y, z) -> (x, -z, y) by hand."""
+    rows = [
+        "0,0.0,0,0,0,1,0.1,1.5,-0.2,0.0001,0,0,0,1,0.3,1.7,0,9,9,9,0.4,1.2,0.01",
+        "1,0.008333,0,0,0,1,0.11,1.5,-0.2,0.0001,0,0,0,1,0.3,1.7,0,9,9,9,,,",
+    ]
     path = tmp_path / "take.csv"
-    path.write_text(motive_text("Meters"), newline="")
+    path.write_text(motive_text("Meters", rows), newline="")
     arm = Skeleton((SegmentSpec("forearm", "RELB", "RightHand", 0.05),))
     place = {"rotation": {"rpy_deg": [90, 0, 0]}, "translation": [0, 0, 0]}
     kind, trace, rec = read_human_file(path, skeleton=arm, transform=place)
     assert kind == MOTIVE and rec is not None
-    assert_allclose(trace.p0[0, 0], [400.0, -10.0, 1200.0])
-    assert_allclose(trace.p1[0, 0], [100.0, 200.0, 1500.0])
+    assert_allclose(trace.p0[0, 0], [0.4, -0.01, 1.2])
+    assert_allclose(trace.p1[0, 0], [0.1, 0.2, 1.5])
     assert np.isnan(trace.p0[1]).all()
 
 

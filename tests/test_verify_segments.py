@@ -130,3 +130,26 @@ def test_broadcasts_and_propagates_nan(shape):
     assert c.distance.shape == np.broadcast_shapes(shape, shape[-2:])[:-1]
     assert np.isnan(c.distance.flat[0])
     assert np.isfinite(c.distance.flat[1:]).all()
+
+
+def test_compiled_kernel_agrees_with_the_numpy_form():
+    """The compiled kernel (used from NUMBA_MIN pairs on) against the numpy form on 20,000
+    random pairs with point-like, parallel and non-finite cases mixed in: the same distance
+    to 1e-12 m, and where the parameters differ (ties of parallel segments) both pairs of
+    points are at that distance; NaN input gives NaN."""
+    from ssmcheck.verify import segments as S
+
+    rng = np.random.default_rng(7)
+    n = 20_000
+    a0, a1, b0, b1 = (rng.normal(size=(n, 3)) for _ in range(4))
+    b1[:500] = b0[:500]  # human point
+    a1[500:1000] = a0[500:1000]  # robot point
+    b1[1000:1500] = b0[1000:1500] + 0.7 * (a1[1000:1500] - a0[1000:1500])  # parallel
+    a0[7, 1] = np.nan
+    ref, fast = S._numpy(a0, a1, b0, b1), S._compiled(a0, a1, b0, b1)
+    ok = np.isfinite(ref.distance)
+    assert np.isnan(fast.distance[7]) and np.count_nonzero(~ok) == 1
+    np.testing.assert_allclose(fast.distance[ok], ref.distance[ok], rtol=0, atol=1e-12)
+    gap = np.linalg.norm(fast.cb - fast.ca, axis=-1)
+    np.testing.assert_allclose(gap[ok], ref.distance[ok], rtol=0, atol=1e-12)
+    assert S.segment_closest_points(a0, a1, b0, b1).distance.shape == (n,)

@@ -16,6 +16,10 @@ evaluate ``|a(s) - b(t)|`` at each from the points themselves (not from the quad
 which cancels) and keep the smallest. Every candidate is a feasible pair, so the result is
 never below the true distance, and the boundary candidates are exact, which covers parallel,
 colinear and point segments without special cases. Everything broadcasts over leading axes.
+
+From :data:`NUMBA_MIN` pairs on, a compiled kernel (numba, the same candidates in the same
+order, one pass without temporaries) computes the same result; it is tested against the
+numpy form (``tests/test_verify_segments.py``).
 """
 
 from __future__ import annotations
@@ -59,6 +63,89 @@ def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
     return np.where(den > 0.0, np.clip(num / safe, 0.0, 1.0), 0.0)
 
 
+NUMBA_MIN = 2048  # pairs from which the compiled kernel is used (below: numpy, no compile)
+_KERNEL = None
+
+
+def _kernel():
+    """The compiled per-pair kernel (numba, cached on disk), built on first use."""
+    global _KERNEL
+    if _KERNEL is None:
+        import numba
+
+        @numba.njit(cache=True, nogil=True)
+        def closest(a0, a1, b0, b1, out_s, out_t, out_d):  # pragma: no cover - compiled
+            inf = np.inf
+            for i in range(a0.shape[0]):
+                ok = True
+                for j in range(3):
+                    if not (
+                        np.isfinite(a0[i, j])
+                        and np.isfinite(a1[i, j])
+                        and np.isfinite(b0[i, j])
+                        and np.isfinite(b1[i, j])
+                    ):
+                        ok = False
+                if not ok:
+                    out_s[i] = np.nan
+                    out_t[i] = np.nan
+                    out_d[i] = np.nan
+                    continue
+                da0, da1, da2 = a1[i, 0] - a0[i, 0], a1[i, 1] - a0[i, 1], a1[i, 2] - a0[i, 2]
+                db0, db1, db2 = b1[i, 0] - b0[i, 0], b1[i, 1] - b0[i, 1], b1[i, 2] - b0[i, 2]
+                r0, r1, r2 = a0[i, 0] - b0[i, 0], a0[i, 1] - b0[i, 1], a0[i, 2] - b0[i, 2]
+                A = da0 * da0 + da1 * da1 + da2 * da2
+                B = da0 * db0 + da1 * db1 + da2 * db2
+                C = db0 * db0 + db1 * db1 + db2 * db2
+                D = da0 * r0 + da1 * r1 + da2 * r2
+                E = db0 * r0 + db1 * r1 + db2 * r2
+                det = A * C - B * B
+                best_s, best_t, best_d = 0.0, 0.0, inf
+                if det > _CONDITION * A * C:
+                    s_in = (B * E - C * D) / det
+                    t_in = (A * E - B * D) / det
+                    if 0.0 <= s_in <= 1.0 and 0.0 <= t_in <= 1.0:
+                        x0 = r0 + s_in * da0 - t_in * db0
+                        x1 = r1 + s_in * da1 - t_in * db1
+                        x2 = r2 + s_in * da2 - t_in * db2
+                        best_s, best_t = s_in, t_in
+                        best_d = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+                for c in range(4):
+                    if c == 0:
+                        sc, tc = 0.0, (min(max(E / C, 0.0), 1.0) if C > 0.0 else 0.0)
+                    elif c == 1:
+                        sc, tc = 1.0, (min(max((E + B) / C, 0.0), 1.0) if C > 0.0 else 0.0)
+                    elif c == 2:
+                        sc, tc = (min(max(-D / A, 0.0), 1.0) if A > 0.0 else 0.0), 0.0
+                    else:
+                        sc, tc = (min(max((B - D) / A, 0.0), 1.0) if A > 0.0 else 0.0), 1.0
+                    x0 = r0 + sc * da0 - tc * db0
+                    x1 = r1 + sc * da1 - tc * db1
+                    x2 = r2 + sc * da2 - tc * db2
+                    dc = np.sqrt(x0 * x0 + x1 * x1 + x2 * x2)
+                    if dc < best_d:
+                        best_s, best_t, best_d = sc, tc, dc
+                out_s[i] = best_s
+                out_t[i] = best_t
+                out_d[i] = best_d
+
+        _KERNEL = closest
+    return _KERNEL
+
+
+def _compiled(a0, a1, b0, b1) -> SegmentClosest:
+    """:func:`segment_closest_points` by the compiled kernel (same candidates, same order)."""
+    shape = a0.shape[:-1]
+    flat = [np.ascontiguousarray(x.reshape(-1, 3)) for x in (a0, a1, b0, b1)]
+    n = flat[0].shape[0]
+    s, t, d = np.empty(n), np.empty(n), np.empty(n)
+    _kernel()(*flat, s, t, d)
+    s, t, d = s.reshape(shape), t.reshape(shape), d.reshape(shape)
+    return SegmentClosest(
+        s=s, t=t, ca=a0 + s[..., None] * (a1 - a0), cb=b0 + t[..., None] * (b1 - b0), distance=d
+    )
+
+
 def segment_closest_points(
     a0: npt.ArrayLike, a1: npt.ArrayLike, b0: npt.ArrayLike, b1: npt.ArrayLike
 ) -> SegmentClosest:
@@ -72,6 +159,13 @@ def segment_closest_points(
         The parameters, points and distance of the closest pair. Non-finite input gives NaN.
     """
     a0, a1, b0, b1 = np.broadcast_arrays(*(np.asarray(x, dtype=float) for x in (a0, a1, b0, b1)))
+    if a0.size // 3 >= NUMBA_MIN:
+        return _compiled(a0, a1, b0, b1)
+    return _numpy(a0, a1, b0, b1)
+
+
+def _numpy(a0, a1, b0, b1) -> SegmentClosest:
+    """The vectorised numpy form (the reference the compiled kernel is tested against)."""
     da = a1 - a0
     db = b1 - b0
     r = a0 - b0

@@ -133,7 +133,7 @@ def test_broadcasts_and_propagates_nan(shape):
 
 
 def test_compiled_kernel_agrees_with_the_numpy_form():
-    """The compiled kernel (used from NUMBA_MIN pairs on) against the numpy form on 20,000
+    """The compiled kernel (used for every evaluation) against the numpy form on 20,000
     random pairs with point-like, parallel and non-finite cases mixed in: the same distance
     to 1e-12 m, and where the parameters differ (ties of parallel segments) both pairs of
     points are at that distance; NaN input gives NaN."""

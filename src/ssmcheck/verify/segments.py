@@ -17,9 +17,9 @@ which cancels) and keep the smallest. Every candidate is a feasible pair, so the
 never below the true distance, and the boundary candidates are exact, which covers parallel,
 colinear and point segments without special cases. Everything broadcasts over leading axes.
 
-From :data:`NUMBA_MIN` pairs on, a compiled kernel (numba, the same candidates in the same
-order, one pass without temporaries) computes the same result; it is tested against the
-numpy form (``tests/test_verify_segments.py``).
+A compiled kernel (numba, the same candidates in the same order, one pass without
+temporaries) computes the result; the numpy form is its reference
+(``tests/test_verify_segments.py``: distances equal to 1e-12 m).
 """
 
 from __future__ import annotations
@@ -63,7 +63,9 @@ def _ratio(num: np.ndarray, den: np.ndarray) -> np.ndarray:
     return np.where(den > 0.0, np.clip(num / safe, 0.0, 1.0), 0.0)
 
 
-NUMBA_MIN = 2048  # pairs from which the compiled kernel is used (below: numpy, no compile)
+# Pairs from which the compiled kernel is used. 0: always, so that a result never depends on
+# how many pairs were evaluated together (the two forms may differ in the last bit).
+NUMBA_MIN = 0
 _KERNEL = None
 
 

@@ -45,12 +45,24 @@ class GapSettings(_Strict):
 
     v_h_max: float = Field(2.0, gt=0, description="human speed assumed in a gap [m/s]")
     max_bridge: float = Field(0.1, ge=0, description="longest gap bridged conservatively [s]")
+    a_h_max: float | None = Field(
+        None,
+        gt=0,
+        description="bound on the rate of change of the human velocity [m/s^2]; None: the "
+        "controllers credit no measured velocity (v_h = v_h_max), docs/robust-planner.md",
+    )
 
     def policy(self):
         """The :class:`ssmcheck.human.GapPolicy` value."""
         from ssmcheck.human import GapPolicy
 
         return GapPolicy(v_h_max=self.v_h_max, max_bridge=self.max_bridge)
+
+    def assumptions(self):
+        """The :class:`ssmcheck.control.period_bound.HumanAssumptions` of the controllers."""
+        from ssmcheck.control.period_bound import HumanAssumptions
+
+        return HumanAssumptions(v_h_max=self.v_h_max, a_h_max=self.a_h_max)
 
 
 class Placement(_Strict):

@@ -52,6 +52,7 @@ from ssmcheck.control.base import STATUS_HUMAN_UNKNOWN, STATUS_OK, Command, Pair
 from ssmcheck.control.capsule_pairs import pairwise_distances
 from ssmcheck.control.capsule_pairs_c import compiled_pairwise_distances
 from ssmcheck.control.linearisation import Linearisation, Lineariser
+from ssmcheck.control.period_bound import ChainGeometry, PeriodBound
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.qp_condensed import CondensedDaqp, OcpStructure, condensed_solver
 from ssmcheck.control.row_kernels import ssm_pair_rows
@@ -59,6 +60,7 @@ from ssmcheck.control.ssm_geometry import PairGeometry
 from ssmcheck.human import HumanCapsules, predict
 from ssmcheck.robot.capsules import capsule_labels
 
+_CERTIFY_RETRIES = 2  # [-] re-linearisations of the stage-0 rows around an uncertified step
 _INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
 _HPIPM_OPTIONS: dict[str, Any] = {
     "mode": "robust",
@@ -139,6 +141,7 @@ class NmpcController:
         self.capsule_labels = capsule_labels([c.link for c in robot.capsules])
         self.lineariser = Lineariser(robot, self.m, self.N + 1, compiled=self.settings.compiled)
         self._pin_data = robot.model.createData()
+        self.chain = ChainGeometry(robot)
         self._distances = pairwise_distances
         if self.settings.compiled:
             self._distances = compiled_pairwise_distances() or pairwise_distances
@@ -217,6 +220,15 @@ class NmpcController:
         iterations = self.settings.max_sqp_iterations if full else 1
         for _ in range(iterations):
             W, status, ssm = self._sqp_step(t, q, s, human, U, A, B)
+            for _ in range(_CERTIFY_RETRIES):
+                # Stage-0 rows approximate the period bound around the guess; when the step
+                # is not certified whole, linearise them around the step (same QP otherwise).
+                if status != STATUS_OK or ssm is None:
+                    break
+                step0 = W[0, :n]
+                if ssm.bound.certified(step0):
+                    break
+                W, status, ssm = self._sqp_step(t, q, s, human, U, A, B, step0)
             if status != STATUS_OK:
                 self._guess_U = None
                 return None, 0.0, status, ()
@@ -226,6 +238,9 @@ class NmpcController:
             if step < self.settings.sqp_step_tol:
                 break
         u0, alpha0 = U[0].copy(), float(A[0])
+        scale = ssm.bound.largest_scale(u0) if ssm is not None else 1.0
+        if scale < 1.0:  # the certified part of the step (docs/robust-planner.md)
+            u0, alpha0 = scale * u0, scale * alpha0
         status, pairs_log = self._check_stage0(q, s, u0, alpha0, ssm, human)
         if status != STATUS_OK:
             self._guess_U = None
@@ -233,14 +248,33 @@ class NmpcController:
         self._guess_U, self._guess_alpha, self._guess_beta = U.copy(), A.copy(), B.copy()
         return u0, alpha0, STATUS_OK, pairs_log
 
-    def _ssm_rows(self, t: float, human: HumanCapsules, lin: Linearisation) -> _SsmRows | None:
-        """Pair geometry against the predicted human and the SSM row coefficients ``n^T J_c``."""
+    def _ssm_rows(
+        self, t: float, human: HumanCapsules, lin: Linearisation, Q: np.ndarray, u0: np.ndarray
+    ) -> _SsmRows | None:
+        """SSM rows: stage 0 from the period bound (:mod:`.period_bound`, valid over the whole
+        held period), later stages against the constant-velocity prediction grown as stage 0."""
         S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
         if S_h == 0 or self.R == 0:
             return None
-        N = self.N
-        # Predicted human at the N stage instants (constant velocity from the measurement).
-        pred = predict(human, t + self.problem.dt * np.arange(N))
+        N, p = self.N, self.problem
+        bound = PeriodBound.build(
+            t,
+            p.dt,
+            lin.capsule_p0[0],
+            lin.capsule_p1[0],
+            self.robot_radius,
+            lin.J_p0[0],
+            lin.J_p1[0],
+            self.chain,
+            Q[0],
+            human,
+            p.human,
+            p.ssm,
+            self.settings.human_margin,
+        )
+        # Predicted human at the N stage instants (constant velocity from the measurement),
+        # grown as at stage 0; approach speed at least what stage 0 assumes without a cone.
+        pred = predict(human, t + p.dt * np.arange(N))
         # Pair geometry and the row coefficients n^T J_c, J_c = (1 - sigma) J_p0 + sigma J_p1
         # (N, R, S, n), in one compiled pass (:mod:`.row_kernels`, = pair_geometry + numpy).
         geometry, coefficients = ssm_pair_rows(
@@ -254,15 +288,19 @@ class NmpcController:
             pred.radius,
             pred.v0,
             pred.v1,
-            self.problem.ssm,
-            self.settings.human_margin,
-            v_h_floor=pred.growth,
+            p.ssm,
+            self.settings.human_margin + bound.rho_h,
+            v_h_floor=np.maximum(pred.growth, bound.v_h_floor()[None, :]),
         )
+        limits = np.array(geometry.v_max)
+        G, h = bound.rows(u0)
+        coefficients[0] = G
+        limits[0] = np.maximum(h, 0.0)  # u = 0 stays feasible; the certificate decides
         # Rows per robot capsule, most constraining human capsule first.
-        order = np.argsort(geometry.v_max + 1e-9 * geometry.d, axis=-1)
-        return _SsmRows(geometry, coefficients, order)
+        order = np.argsort(limits + 1e-9 * geometry.d, axis=-1)
+        return _SsmRows(geometry, coefficients, order, limits, bound)
 
-    def _sqp_step(self, t, q, s, human, U, A, B):
+    def _sqp_step(self, t, q, s, human, U, A, B, u_rows=None):
         """Linearise at the guess, build the QP, solve it: ``(W, status, ssm)``."""
         p = self.problem
         N, dt = self.N, p.dt
@@ -270,7 +308,7 @@ class NmpcController:
         lin = self.lineariser.evaluate(Q)
         S_h = len(human.radius[0]) if human.radius.ndim == 2 else 0
         layout = self._layout(S_h)
-        ssm = self._ssm_rows(t, human, lin)
+        ssm = self._ssm_rows(t, human, lin, Q, U[0] if u_rows is None else u_rows)
 
         # ---- dynamics gap k: A x_k + B w_k - x_{k+1} = rhs (s part linearised)
         ds = np.array([p.predict_s_jacobian(S[k], A[k]) for k in range(N)]).reshape(N, 2)
@@ -313,7 +351,6 @@ class NmpcController:
     def _check_stage0(self, q, s, u0, alpha0, ssm, human):
         """Never trust a QP step blindly: re-check the executed command's constraints."""
         p, st = self.problem, self.settings
-        tol = st.check_tol
         limit = p.robot.qdot_max
         if not np.all(np.isfinite(u0)) or not np.isfinite(alpha0):
             return "qp_nan", ()
@@ -331,24 +368,7 @@ class NmpcController:
             return "qp_path_error", ()
         if ssm is None:
             return STATUS_OK, tuple(PairLog("", np.inf, 0.0, np.inf, 0.0) for _ in range(self.R))
-        geometry = ssm.geometry
-        v_rh = ssm.coefficients[0] @ u0  # (R, S): n^T J_c u0 of every pair at the true state
-        margin = geometry.v_max[0] - v_rh
-        if np.min(margin) < -tol:
-            return "qp_ssm_violated", ()
-        names = human_segment_names(human, self.segment_names)
-        worst = np.argmin(margin, axis=1)
-        logs = tuple(
-            PairLog(
-                names[j],
-                float(geometry.d[0, i, j]),
-                float(geometry.v_h[0, i, j]),
-                float(geometry.v_max[0, i, j]),
-                float(v_rh[i, j]),
-            )
-            for i, j in enumerate(worst)
-        )
-        return STATUS_OK, logs
+        return STATUS_OK, ssm.bound.pair_logs(u0, human_segment_names(human, self.segment_names))
 
 
 def human_segment_names(human: HumanCapsules, names: tuple[str, ...] = ()) -> tuple[str, ...]:
@@ -366,6 +386,8 @@ class _SsmRows:
     geometry: PairGeometry  # (N, R, S) pairs against the predicted human
     coefficients: np.ndarray  # (N, R, S, n) n^T J_c of every pair [m/rad]
     order: np.ndarray  # (N, R, S) human capsules of each robot capsule, most constraining first
+    limits: np.ndarray  # (N, R, S) right-hand sides of the rows [m/s]
+    bound: PeriodBound  # stage 0: the certificate of the executed period
 
 
 @dataclass
@@ -569,7 +591,7 @@ class _QpLayout:
     def fill_ssm(self, qp: _Qp, ssm: _SsmRows) -> None:
         """SSM rows: stage 0 all pairs (hard), later stages the ``M`` most constraining."""
         n, R = self.ctrl.n, self.ctrl.R
-        coefficients, v_max, order = ssm.coefficients, ssm.geometry.v_max, ssm.order
+        coefficients, v_max, order = ssm.coefficients, ssm.limits, ssm.order
         S_h = order.shape[-1]
         first = np.take_along_axis(coefficients[0], order[0][..., None], axis=1)
         qp.a[self._i_ssm[0]] = first.reshape(R * S_h, n)

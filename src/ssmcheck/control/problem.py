@@ -8,6 +8,7 @@ from functools import cached_property
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from ssmcheck.control.period_bound import HumanAssumptions
 from ssmcheck.control.scalar_timing import ScalarTiming
 from ssmcheck.iso15066.ssm import SsmParameters
 from ssmcheck.path import TaskPath, Timing
@@ -23,6 +24,7 @@ class ControlProblem:
     timing: Timing
     ssm: SsmParameters
     dt: float  # control period [s]
+    human: HumanAssumptions = HumanAssumptions(v_h_max=2.0)  # the cell's (gaps.v_h_max, a_h_max)
 
     @property
     def task_dim(self) -> int:

@@ -17,9 +17,9 @@ import numpy as np
 from ssmcheck.control.base import STATUS_HUMAN_UNKNOWN, STATUS_OK, Command, PairLog
 from ssmcheck.control.linearisation import Lineariser
 from ssmcheck.control.nmpc import human_segment_names
+from ssmcheck.control.period_bound import ChainGeometry, PeriodBound
 from ssmcheck.control.problem import ControlProblem
-from ssmcheck.control.ssm_geometry import pair_geometry
-from ssmcheck.human import HumanCapsules, predict
+from ssmcheck.human import HumanCapsules
 
 
 class ScalingController:
@@ -36,6 +36,7 @@ class ScalingController:
         self.lineariser = Lineariser(problem.robot, problem.task_dim, 1)
         self.robot_radius = np.array([c.radius for c in problem.robot.capsules], dtype=float)
         self.segment_names: tuple[str, ...] = ()  # human segment names, for the log only
+        self.chain = ChainGeometry(problem.robot)
 
     def nominal_velocity(self, q: np.ndarray, s: float):
         """``qdot_nom`` [rad/s] and the linearisation at ``q``."""
@@ -62,40 +63,24 @@ class ScalingController:
         pairs: tuple[PairLog, ...] = ()
         S_h = human.radius.shape[-1] if human.radius.ndim == 2 else 0
         if S_h and len(self.robot_radius):
-            human = predict(human, np.array([t]))  # constant velocity over the latency
-            geometry = pair_geometry(
+            bound = PeriodBound.build(
+                t,
+                p.dt,
                 lin.capsule_p0[0],
                 lin.capsule_p1[0],
                 self.robot_radius,
-                human.p0[0],
-                human.p1[0],
-                human.radius[0],
-                human.v0[0],
-                human.v1[0],
+                lin.J_p0[0],
+                lin.J_p1[0],
+                self.chain,
+                q,
+                human,
+                p.human,
                 p.ssm,
-                v_h_floor=human.growth[0],
             )
-            sig = geometry.sigma[..., None, None]
-            Jc = (1.0 - sig) * lin.J_p0[0][:, None] + sig * lin.J_p1[0][:, None]
-            approach = np.einsum("rsa,rsan,n->rs", geometry.normal, Jc, qdot)
-            if self.respect_human:
-                positive = approach > 0
-                if np.any(positive):
-                    bound = np.min(geometry.v_max[positive] / approach[positive])
-                    alpha = min(alpha, max(0.0, float(bound)))
-            margin = geometry.v_max - alpha * approach
-            worst = np.argmin(margin, axis=1)
+            if self.respect_human and alpha > 0:
+                alpha *= bound.largest_scale(alpha * qdot)
             names = human_segment_names(human, self.segment_names)
-            pairs = tuple(
-                PairLog(
-                    names[j],
-                    float(geometry.d[i, j]),
-                    float(geometry.v_h[i, j]),
-                    float(geometry.v_max[i, j]),
-                    float(alpha * approach[i, j]),
-                )
-                for i, j in enumerate(worst)
-            )
+            pairs = bound.pair_logs(alpha * qdot, names)
         alpha = float(np.clip(alpha, 0.0, 1.0))
         u = alpha * qdot if alpha > 0 else np.zeros(n)
         return Command(u, alpha, STATUS_OK, time.perf_counter() - start, pairs)

@@ -27,7 +27,7 @@ import numpy.typing as npt
 from ssmcheck.errors import HumanTraceError
 from ssmcheck.human.gaps import TIME_EPS, Gap, GapPolicy, find_gaps, last_tracked, next_tracked
 from ssmcheck.human.skeleton import SEGMENT_NAME
-from ssmcheck.human.velocity import VELOCITY_WINDOW, backward_velocities, frame_velocities
+from ssmcheck.human.velocity import VELOCITY_WINDOW, frame_velocities
 
 __all__ = ["Gap", "GapPolicy", "HumanCapsules", "HumanTrace", "predict"]
 
@@ -60,6 +60,9 @@ class HumanCapsules:
         growth: (T, S) rate [m/s] at which a reach region keeps growing with time:
             ``v_h_max`` where ``reach``, else 0; :func:`predict` grows the radius with it and a
             controller takes ``v_h >= growth``. Default: 0 everywhere.
+        velocity_t: (T, S) time [s] at which ``v0``/``v1`` equal the velocity the verifier
+            uses (:meth:`HumanTrace.sample`, centred window); NaN where no such velocity is
+            known (set by :meth:`HumanTrace.measure`; default NaN everywhere).
     """
 
     t: np.ndarray
@@ -71,6 +74,7 @@ class HumanCapsules:
     known: np.ndarray
     reach: np.ndarray | None = None
     growth: np.ndarray | None = None
+    velocity_t: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         t = _frozen(self.t)
@@ -83,6 +87,9 @@ class HumanCapsules:
         growth = self.growth
         if growth is None:
             growth = np.zeros((max(n, 0), max(s, 0)))
+        velocity_t = self.velocity_t
+        if velocity_t is None:
+            velocity_t = np.full((max(n, 0), max(s, 0)), np.nan)
         shapes = {
             "t": (t, (n,)),
             "p0": (p0, (n, s, 3)),
@@ -93,6 +100,7 @@ class HumanCapsules:
             "known": (_frozen(self.known, bool), (n,)),
             "reach": (_frozen(reach, bool), (n, s)),
             "growth": (_frozen(growth), (n, s)),
+            "velocity_t": (_frozen(velocity_t), (n, s)),
         }
         for name, (value, shape) in shapes.items():
             if n < 0 or s < 0 or value.shape != shape:
@@ -223,10 +231,6 @@ class HumanTrace:
     def _offline_velocities(self, window: float) -> np.ndarray:
         """(K, S, 6) centred-window velocities of both endpoints at every frame [m/s]."""
         return self._cached_velocities("centred", frame_velocities, window)
-
-    def _causal_velocities(self, window: float) -> np.ndarray:
-        """(K, S, 6) backward-window velocities of both endpoints at every frame [m/s]."""
-        return self._cached_velocities("backward", backward_velocities, window)
 
     def _cached_velocities(self, kind: str, estimator, window: float) -> np.ndarray:
         """Velocities by ``estimator``, computed once per (kind, window) and kept read-only."""
@@ -361,20 +365,23 @@ class HumanTrace:
         """What a sensor with ``latency`` delivers at time ``t`` (causal, the controller).
 
         Only frames stamped at or before ``t - latency`` are used (a 1 ns tolerance absorbs
-        floating-point noise in the stamps): the newest such frame, held. Velocities come from
-        a backward regression window ending at each segment's newest tracked frame. A segment
-        whose newest frames are missing is held at its last tracked frame with its radius grown
-        by ``v_h_max * (t - latency - t_last)`` while that is at most ``max_bridge``; beyond,
-        before a segment is first seen, or when ``t - latency`` is outside the recording, the
-        human is unknown. A held segment is a reach region: zero velocity, ``reach`` True and
-        ``growth = v_h_max``, so that the prediction keeps growing it and the controller takes
-        the person's approach speed as ``v_h_max`` there (as the verifier does).
+        floating-point noise in the stamps): the newest such frame, held. The velocity of a
+        tracked segment is the verifier's (centred window, :meth:`sample`) at the newest
+        frame whose whole window is available, stamped in ``velocity_t`` (NaN, velocity zero,
+        when there is none yet). A segment whose newest frames are missing — including after
+        the last frame of the recording, which a causal observer cannot tell from a gap — is
+        held at its last tracked frame with its radius grown by
+        ``v_h_max * (t - latency - t_last)`` while that is at most ``max_bridge``; beyond, before
+        a segment is first seen, or before the recording starts, the human is unknown. A held
+        segment is a reach region: zero velocity, ``reach`` True and ``growth = v_h_max``, so
+        that the prediction keeps growing it and the controller takes the person's approach
+        speed as ``v_h_max`` there (as the verifier does).
 
         Args:
             t: current time [s].
             latency: sensor latency [s], >= 0.
             policy: gap policy (default :class:`GapPolicy`).
-            velocity_window: width of the backward velocity window [s].
+            velocity_window: width of the centred velocity window [s] (the verifier's).
 
         Returns:
             Capsules with T = 1; ``t`` is the stamp of the frame used (``t - latency`` when no
@@ -389,29 +396,34 @@ class HumanTrace:
             )
         avail = float(t) - float(latency)
         frames, s = self.t, len(self.segments)
-        inside = frames[0] - TIME_EPS <= avail <= frames[-1] + TIME_EPS
+        started = frames[0] - TIME_EPS <= avail
+        ended = avail > frames[-1] + TIME_EPS
         j = int(np.searchsorted(frames, avail + TIME_EPS, side="right")) - 1
-        stamp = np.array([frames[j] if inside else avail])
+        stamp = np.array([frames[j] if started else avail])
         if s == 0:
             return self._empty(stamp)
         nan3 = np.full((1, s, 3), np.nan)
         unknown = HumanCapsules(
             stamp, nan3, nan3, np.full((1, s), np.nan), nan3, nan3, np.array([False])
         )
-        if not inside:
+        if not started:
             return unknown
+        seg = np.arange(s)
         a = self._last[j]  # type: ignore[attr-defined]
         if np.any(a < 0):
             return unknown
-        stale = np.where(a == j, 0.0, avail - frames[a])  # [s]
+        stale = np.where((a == j) & ~ended, 0.0, avail - frames[a])  # [s]
         if np.any(stale > policy.max_bridge + TIME_EPS):
             return unknown
-        vel = self._causal_velocities(velocity_window)[a, np.arange(s)]
-        if not np.all(np.isfinite(vel)):
-            return unknown
         held = stale > 0
-        vel = np.where(held[:, None], 0.0, vel)
-        pos = self._values[a, np.arange(s)]  # type: ignore[attr-defined]
+        # The verifier's velocity at the newest frame whose centred window is complete.
+        j_w = int(np.searchsorted(frames, avail - velocity_window / 2 + TIME_EPS, "right")) - 1
+        f = self._last[max(j_w, 0)] if j_w >= 0 else np.full(s, -1)  # type: ignore[attr-defined]
+        vel = self._offline_velocities(velocity_window)[np.maximum(f, 0), seg]
+        credit = (f >= 0) & ~held & np.isfinite(vel).all(axis=1)
+        vel = np.where(credit[:, None], vel, 0.0)
+        velocity_t = np.where(credit, frames[np.maximum(f, 0)], np.nan)
+        pos = self._values[a, seg]  # type: ignore[attr-defined]
         radius = self.radius + policy.v_h_max * stale
         return HumanCapsules(
             stamp,
@@ -423,6 +435,7 @@ class HumanTrace:
             np.array([True]),
             held[None],
             np.where(held, policy.v_h_max, 0.0)[None],
+            velocity_t[None],
         )
 
 
@@ -457,4 +470,5 @@ def predict(measurement: HumanCapsules, times: npt.ArrayLike) -> HumanCapsules:
         np.repeat(measurement.known, n),
         np.repeat(measurement.reach, n, axis=0),
         np.repeat(measurement.growth, n, axis=0),
+        np.repeat(measurement.velocity_t, n, axis=0),
     )

@@ -110,6 +110,7 @@ def simulate(
         timing=trajectory.timing,
         ssm=cell.ssm.parameters(),
         dt=cell.control_period,
+        human=cell.gaps.assumptions(),
     )
     controller = build_controller(problem, request.controller, request.mpc)
     loop = run_closed_loop(

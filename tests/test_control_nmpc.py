@@ -27,9 +27,11 @@ from ssmcheck.control.linearisation import Lineariser
 from ssmcheck.control.nmpc import MpcSettings, NmpcController
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.scalar_timing import ScalarTiming
+from ssmcheck.control.scaling import ScalingController
 from ssmcheck.control.ssm_geometry import pair_geometry
 from ssmcheck.geometry.capsule_distance import pairwise_capsule_distance
 from ssmcheck.human import load_human_trace, predict
+from ssmcheck.iso15066.ssm import max_approach_speed
 from ssmcheck.path import TaskPath, load_trajectory
 from ssmcheck.path.timing import constant_timing, csv_timing, toppra_timing
 from ssmcheck.robot.model import load_robot
@@ -277,6 +279,7 @@ def _reference_qp(ctrl: NmpcController, t, q, s, human, U, A, B):
     S_h = human.radius.shape[-1]
     M = min(st.pairs_per_capsule, S_h)
     pred = predict(human, t + dt * np.arange(N))
+    rho_h = p.human.v_h_max * (t + dt - human.t[0])  # [m] human reach over the held period
     geo = pair_geometry(
         lin.capsule_p0[:N],
         lin.capsule_p1[:N],
@@ -287,8 +290,12 @@ def _reference_qp(ctrl: NmpcController, t, q, s, human, U, A, B):
         pred.v0,
         pred.v1,
         p.ssm,
-        st.human_margin,
+        st.human_margin + rho_h,
+        v_h_floor=np.full((N, S_h), p.human.v_h_max),
     )
+    stage0 = _reference_stage0_rows(ctrl, t, q, human, lin, U[0])
+    geo_v_max = np.array(geo.v_max)
+    geo_v_max[0] = stage0[1]
     rows, lba, uba = [], [], []
     nz = N * (nx + nw) + nx
 
@@ -325,16 +332,16 @@ def _reference_qp(ctrl: NmpcController, t, q, s, human, U, A, B):
             lba.append(r[xk : xk + nx + nw] @ z - value)
             uba.append(lba[-1])
         for i in range(R):  # SSM rows, most constraining human capsules first
-            key = geo.v_max[k, i] + 1e-9 * geo.d[k, i]
+            key = geo_v_max[k, i] + 1e-9 * geo.d[k, i]
             for j in np.argsort(key)[: (S_h if k == 0 else M)]:
                 sig = geo.sigma[k, i, j]
                 Jc = (1 - sig) * lin.J_p0[k, i] + sig * lin.J_p1[k, i]
                 r = row()
-                r[wk : wk + n] = geo.normal[k, i, j] @ Jc
+                r[wk : wk + n] = stage0[0][i, j] if k == 0 else geo.normal[k, i, j] @ Jc
                 if k > 0:
                     r[wk + n + 1] = -1.0
                 lba.append(-nmpc._INF)
-                uba.append(geo.v_max[k, i, j])
+                uba.append(geo_v_max[k, i, j])
     robot = p.robot
     lbx, ubx = np.zeros(nz), np.zeros(nz)
     lbx[:n] = ubx[:n] = q
@@ -353,6 +360,46 @@ def _reference_qp(ctrl: NmpcController, t, q, s, human, U, A, B):
         lbx[w + n + 1], ubx[w + n + 1] = 0.0, (0.0 if k == 0 else nmpc._INF)
         lbx[w + n + 2], ubx[w + n + 2] = 0.0, 1.0
     return np.array(rows), np.array(lba), np.array(uba), lbx, ubx
+
+
+def _reference_stage0_rows(ctrl, t, q, human, lin, u):
+    """Stage-0 rows of docs/robust-planner.md, pair by pair with the geometry module's
+    distance (v_h = v_h_max): ``(G (R, S, n), h (R, S))``."""
+    p = ctrl.problem
+    dt, model = p.dt, p.robot.model
+    data = model.createData()
+    pin.forwardKinematics(model, data, q)
+    rho_h = p.human.v_h_max * (t + dt - human.t[0])
+    R, S_h = ctrl.R, human.radius.shape[-1]
+    G, h = np.zeros((R, S_h, ctrl.n)), np.zeros((R, S_h))
+    for i, capsule in enumerate(p.robot.capsules):
+        chain = [j for j in model.supports[capsule.joint_id] if j > 0]
+        U = sum(abs(u[model.joints[j].idx_v]) for j in chain)  # [rad/s]
+        ends = (lin.capsule_p0[0, i], lin.capsule_p1[0, i])
+        arm = max(np.linalg.norm(e - data.oMi[j].translation) for e in ends for j in chain)
+        accel = 2.0 * U**2 * arm * np.exp(U * dt)  # [m/s^2]
+        speed = max(np.linalg.norm(lin.J_p0[0, i] @ u), np.linalg.norm(lin.J_p1[0, i] @ u))
+        eps = rho_h + dt * speed + 0.5 * accel * dt**2
+        for j in range(S_h):
+            pair = pairwise_capsule_distance(
+                lin.capsule_p0[0, i : i + 1],
+                lin.capsule_p1[0, i : i + 1],
+                np.zeros(1),
+                human.p0[0, j : j + 1],
+                human.p1[0, j : j + 1],
+                np.zeros(1),
+            )
+            D, normal, sa = float(pair.distance[0, 0]), pair.normal[0, 0], float(pair.sa[0, 0])
+            c = 1.0 - eps / D if D > eps else -1.0
+            Jc = (1 - sa) * lin.J_p0[0, i] + sa * lin.J_p1[0, i]
+            v = Jc @ u
+            across = v - (v @ normal) * normal
+            g = across / np.linalg.norm(across) if np.linalg.norm(across) > 1e-9 else 0 * v
+            G[i, j] = (c * normal + np.sqrt(1 - c * c) * g) @ Jc
+            d_lo = max(D - ctrl.robot_radius[i] - human.radius[0, j] - eps, 0.0)
+            v_max = max_approach_speed(d_lo, p.human.v_h_max, p.ssm)
+            h[i, j] = max(v_max - accel * dt, 0.0)
+    return G, h
 
 
 def _capture_qps(monkeypatch):
@@ -383,11 +430,12 @@ def test_qp_data_equal_the_row_by_row_reference(case, monkeypatch):
         human = _measure(case, t)
         U, A, B = (x.copy() for x in ctrl._initial_guess(q, s))
         ctrl._had_warm_start = False
+        first = len(captured)  # the first QP of the step: stage-0 rows around the guess
         command = ctrl.command(t, q, s, human)
         assert command.status == "ok"
         reference = _reference_qp(ctrl, t, q, s, human, U, A, B)
         names = ("A", "lba", "uba", "lbx", "ubx")
-        for name, got, want in zip(names, captured[-1], reference, strict=True):
+        for name, got, want in zip(names, captured[first], reference, strict=True):
             assert got.shape == want.shape, name
             np.testing.assert_allclose(got, want, rtol=0, atol=1e-12, err_msg=name)
     assert np.min(captured[-1][2][captured[-1][1] <= -1e7]) == 0.0, "no pair at v_max = 0"
@@ -413,7 +461,8 @@ def test_rti_step_equals_ipopt_on_the_same_qp(case):
 # --------------------------------------------------------------------- failure handling
 def test_failing_qp_gives_safe_stop(case, monkeypatch):
     """When HPIPM (qp_solver="hpipm") reports a failure (also on the cold retry), the command
-    is the safe stop u = 0, alpha = 0 with the solver's status, and the next step starts cold."""
+    is the baseline's certified command (issue 9: no silent stop), its status naming the
+    solver's, and the next step starts cold."""
     problem = case["problem"]
     ctrl = NmpcController(problem, MpcSettings(horizon=4, qp_solver="hpipm"))
     t, q, s = case["states"][150]
@@ -428,8 +477,10 @@ def test_failing_qp_gives_safe_stop(case, monkeypatch):
 
     monkeypatch.setattr(nmpc._BufferedCall, "__call__", failing)
     command = ctrl.command(t, q, s, _measure(case, t))
-    assert command.status == "qp_failed: MAX_ITER"
-    assert np.array_equal(command.u, np.zeros(problem.robot.nq)) and command.alpha == 0.0
+    assert command.status == "fallback (qp_failed: MAX_ITER)"
+    reference = ScalingController(problem).command(t, q, s, _measure(case, t))
+    np.testing.assert_array_equal(command.u, reference.u)
+    assert command.alpha == reference.alpha
     assert len(calls) == 2, "one retry from the cold guess"
     assert ctrl._guess_U is None
 
@@ -455,45 +506,45 @@ def _corrupt(monkeypatch, change):
 )
 def test_stage0_checks_reject_corrupted_steps(case, monkeypatch, name, change, status):
     """A QP result with NaN, a joint speed above its limit, or a step that leaves the path
-    by more than path_check_tol is rejected: safe stop with the check's status."""
+    by more than path_check_tol is rejected: the baseline's certified command is executed,
+    with the check's status in its own."""
     problem = case["problem"]
     ctrl = NmpcController(problem, MpcSettings(horizon=4))
     _corrupt(monkeypatch, change)
     t, q, s = case["states"][165]
     command = ctrl.command(t, q, s, _measure(case, t))
-    assert command.status == status, name
-    assert np.array_equal(command.u, np.zeros(problem.robot.nq)) and command.alpha == 0.0
+    assert command.status == f"fallback ({status})", name
+    reference = ScalingController(problem).command(t, q, s, _measure(case, t))
+    np.testing.assert_array_equal(command.u, reference.u)
 
 
-def test_stage0_check_rejects_ssm_violation_beyond_check_tol(case, monkeypatch):
-    """A null-space motion (path error stays tiny) that drives the most constraining pair's
-    v_rh past v_max by 10 check_tol is rejected as qp_ssm_violated; one that exceeds it by
-    only check_tol / 10 passes (the tolerance is honoured, not widened)."""
+def test_uncertified_step_is_executed_only_in_its_certified_part(case, monkeypatch):
+    """A null-space step (path error stays tiny) that drives the most constraining pair past
+    its period bound is not executed whole: the command is lambda (u, alpha) with lambda < 1
+    the largest certified scale (docs/robust-planner.md), and the period bound holds for it."""
     problem = case["problem"]
     robot = problem.robot
     t, q, s = case["states"][175]
     human = _measure(case, t)
     probe = NmpcController(problem, MpcSettings(horizon=4))
     assert probe.command(t, q, s, human).status == "ok"
-    lin = probe.lineariser.evaluate(np.tile(q, (probe.N + 1, 1)))
-    ssm = probe._ssm_rows(t, human, lin)
-    v_max = ssm.geometry.v_max[0]
-    i, j = np.unravel_index(np.argmin(v_max), v_max.shape)
-    c = ssm.coefficients[0, i, j]  # v_rh = c . u
+    Q = np.tile(q, (probe.N + 1, 1))
+    lin = probe.lineariser.evaluate(Q)
+    ssm = probe._ssm_rows(t, human, lin, Q, np.zeros(robot.nq))
+    limits = ssm.limits[0]
+    i, j = np.unravel_index(np.argmin(limits), limits.shape)
+    c = ssm.coefficients[0, i, j]  # the row's u coefficients
     J = lin.J_task[0]
-    null = np.eye(robot.nq) - np.linalg.pinv(J) @ J
-    direction = null @ c
-    tol = probe.settings.check_tol
-
-    def command_with_excess(excess):
-        u0 = direction * (v_max[i, j] + excess) / (c @ direction)
-        _corrupt(monkeypatch, lambda W: (W.__setitem__((0, slice(0, robot.nq)), u0), W)[1])
-        ctrl = NmpcController(problem, MpcSettings(horizon=4))
-        return ctrl.command(t, q, s, human)
-
-    assert command_with_excess(10 * tol).status == "qp_ssm_violated"
-    monkeypatch.undo()
-    assert command_with_excess(0.1 * tol).status == "ok"
+    direction = (np.eye(robot.nq) - np.linalg.pinv(J) @ J) @ c
+    u0 = direction * (limits[i, j] + 0.05) / (c @ direction)  # 5 cm/s past the row
+    u0 *= min(1.0, 0.5 * float(np.min(robot.qdot_max)) / float(np.max(np.abs(u0))))
+    assert not ssm.bound.certified(u0) and c @ u0 > 0
+    _corrupt(monkeypatch, lambda W: (W.__setitem__((0, slice(0, robot.nq)), u0), W)[1])
+    command = NmpcController(problem, MpcSettings(horizon=4)).command(t, q, s, human)
+    lam = ssm.bound.largest_scale(u0)
+    assert command.status == "ok" and 0.0 <= lam < 1.0
+    np.testing.assert_allclose(command.u, lam * u0, rtol=0, atol=1e-12)
+    assert ssm.bound.certified(command.u)
 
 
 def test_unknown_human_gives_safe_stop(case):

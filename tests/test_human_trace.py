@@ -147,7 +147,7 @@ def test_sample_grace_leaves_bridged_gaps_and_tracked_frames_alone() -> None:
         tr = linear_trace(lost)
         tau = np.linspace(0.0, 1.0, 201)
         a, b = tr.sample(tau), tr.sample(tau, grace=0.03)
-        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known", "reach"):
+        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known", "reach", "velocity_t"):
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
         assert not b.reach.any()
 
@@ -195,18 +195,22 @@ def test_measure_is_causal() -> None:
         p1[cut + 2 :, 0] = np.nan
         other = HumanTrace(T, base.segments, p0, p1, R)
         a, b = base.measure(t, latency), other.measure(t, latency)
-        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known", "reach"):
+        for name in ("t", "p0", "p1", "radius", "v0", "v1", "known", "reach", "velocity_t"):
             np.testing.assert_array_equal(getattr(a, name), getattr(b, name), err_msg=name)
         assert not a.reach.any()  # measure never marks reach regions (held = last velocity)
 
 
 def test_measure_uses_latest_frame_and_exact_velocity() -> None:
     """At t = 0.5 s with 33 ms latency the frame of 0.46 s is used (sample and hold); the
-    backward velocity of a constant-velocity trace is exact."""
-    m = linear_trace().measure(0.5, 0.033)
+    velocity is the verifier's centred one at 0.44 s, the newest frame whose 0.05 s window
+    (to 0.465 s) is available at 0.467 s, and exact for a constant-velocity trace."""
+    tr = linear_trace()
+    m = tr.measure(0.5, 0.033)
     assert m.t.tolist() == [0.46] and m.known.tolist() == [True]
     assert_allclose(m.p0[0], truth0([0.46])[0], atol=1e-12)
     assert_allclose(m.v0[0], np.stack([V0, V1]), atol=1e-9)
+    assert_allclose(m.velocity_t[0], [0.44, 0.44], atol=1e-12)
+    assert_allclose(m.v1[0], tr.sample([0.44]).v1[0], atol=1e-15)
     assert_allclose(m.radius[0], R)
 
 
@@ -243,18 +247,30 @@ def test_measure_held_segment_is_a_reach_region_and_prediction_grows_it() -> Non
     assert_allclose(pred.p0[0, 1], m.p0[0, 1] + 0.1 * V1, atol=1e-9)
 
 
-def test_measure_unknown_before_start_after_end_and_before_first_seen() -> None:
-    """No frame yet, the recording over, a segment never seen so far, or seen only once (no
-    velocity yet): unknown."""
+def test_measure_unknown_before_start_and_before_first_seen() -> None:
+    """No frame yet, or a segment never seen so far: unknown. Seen in fewer frames than a
+    complete centred window: known, but no velocity is credited (velocity_t NaN, v = 0)."""
     tr = linear_trace({1: [0, 1, 2]})
     early = tr.measure(0.01, 0.02)
     assert not early.known[0] and early.t[0] == pytest.approx(-0.01)
-    assert not tr.measure(1.2, 0.1).known[0]
     assert not tr.measure(0.02, 0.0).known[0]  # torso not seen before 0.03 s
-    assert not tr.measure(0.03, 0.0).known[0]  # seen once: no velocity
-    known = tr.measure(0.04, 0.0)
-    assert known.known[0]
-    assert_allclose(known.v0[0, 1], V1, atol=1e-9)  # backward difference over 2 frames
+    young = tr.measure(0.04, 0.0)
+    assert young.known[0]
+    assert np.isnan(young.velocity_t[0, 1]) and not young.v0[0, 1].any()
+    assert young.velocity_t[0, 0] == pytest.approx(0.01)  # 0.01 + 0.025 <= 0.04
+
+
+def test_measure_after_the_recording_is_a_gap() -> None:
+    """A causal observer cannot tell the end of a recording from a gap: past the last frame
+    (1.0 s) every segment is held there, a reach region grown at v_h_max, until max_bridge
+    (0.1 s) has passed; then the human is unknown."""
+    tr = linear_trace()
+    m = tr.measure(1.05, 0.0)
+    assert m.known[0] and m.reach[0].all()
+    assert_allclose(m.radius[0], R + 2.0 * 0.05, atol=1e-12)
+    assert_allclose(m.p0[0], truth0([1.0])[0], atol=1e-12)
+    assert tr.measure(1.2, 0.1).known[0]  # 0.1 s after the last frame: inclusive
+    assert not tr.measure(1.111, 0.0).known[0]
 
 
 # --- predict -----------------------------------------------------------------------------

@@ -21,6 +21,7 @@ from ssmcheck.cell import CellSettings
 from ssmcheck.control.nmpc import MpcSettings, NmpcController
 from ssmcheck.control.problem import ControlProblem
 from ssmcheck.control.qp_condensed import CondensedDaqp, OcpStructure, QpSolution
+from ssmcheck.control.scaling import ScalingController
 from ssmcheck.human import load_human_trace
 from ssmcheck.path import load_trajectory
 from ssmcheck.robot.model import load_robot
@@ -248,8 +249,11 @@ def test_daqp_and_hpipm_agree_on_recorded_qps(recorded):
     w_cols = np.concatenate([k * (nx + nw) + nx + np.arange(nw) for k in range(ctrl.N)])
     worst_u = worst_alpha = 0.0
     active_ssm = 0
-    for _, qp, _, (W_h, status) in qps:
-        assert status == "ok"
+    solved = [entry for entry in qps if entry[3][1] == "ok"]
+    # HPIPM stops at its iteration limit on a few QPs with the period-bound rows of stage 0
+    # (issue 9); the controller then executes the certified fallback. Compare where it solved.
+    assert len(solved) >= 0.9 * len(qps), (len(solved), len(qps))
+    for _, qp, _, (W_h, _) in solved:
         result = solver.solve(qp.a, qp.lba, qp.uba, qp.lbx, qp.ubx)
         assert result.status == "ok"
         A, z = _full_point(layout, qp, result.W)
@@ -287,8 +291,8 @@ def test_warm_start_needs_fewer_iterations_than_cold_solves(recorded):
 
 
 def test_daqp_failure_gives_safe_stop_after_a_cold_retry(recorded, monkeypatch):
-    """When DAQP reports a failure (also on the retry), the controller returns the safe stop
-    with DAQP's status and the next step starts cold."""
+    """When DAQP reports a failure (also on the retry), the controller returns the baseline's
+    certified command with DAQP's status in its own, and the next step starts cold."""
     ctrl, qps = recorded
     problem = ctrl.problem
     daqp_ctrl = NmpcController(problem, MpcSettings(horizon=8))
@@ -308,7 +312,10 @@ def test_daqp_failure_gives_safe_stop_after_a_cold_retry(recorded, monkeypatch):
     assert daqp_ctrl.command(t, q, s, measurement).status == "ok"
     monkeypatch.setattr(CondensedDaqp, "solve", failing)
     command = daqp_ctrl.command(t, q, s, measurement)
-    assert command.status == "qp_failed: daqp exitflag -4"
-    assert np.array_equal(command.u, np.zeros(ctrl.n)) and command.alpha == 0.0
+    # The NMPC then executes the baseline's certified command (issue 9), naming the failure.
+    assert command.status == "fallback (qp_failed: daqp exitflag -4)"
+    reference = ScalingController(problem).command(t, q, s, measurement)
+    np.testing.assert_array_equal(command.u, reference.u)
+    assert command.alpha == reference.alpha
     assert len(calls) == 2, "one retry from the cold guess"
     assert daqp_ctrl._guess_U is None

@@ -60,6 +60,7 @@ from ssmcheck.control.ssm_geometry import PairGeometry
 from ssmcheck.human import HumanCapsules, predict
 from ssmcheck.robot.capsules import capsule_labels
 
+STATUS_FALLBACK = "fallback"  # the QP failed; the certified baseline command was executed
 _CERTIFY_RETRIES = 2  # [-] re-linearisations of the stage-0 rows around an uncertified step
 _INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
 _HPIPM_OPTIONS: dict[str, Any] = {
@@ -152,6 +153,9 @@ class NmpcController:
         self._guess_alpha: np.ndarray | None = None  # (N,)
         self._guess_beta: np.ndarray | None = None  # (N,)
         self._had_warm_start = False
+        from ssmcheck.control.scaling import ScalingController  # (scaling imports this module)
+
+        self._fallback = ScalingController(problem)
 
     # ----------------------------------------------------------------------------- public
     def command(self, t: float, q: np.ndarray, s: float, human: HumanCapsules) -> Command:
@@ -171,10 +175,22 @@ class NmpcController:
             reason = f"solver_error: {type(error).__name__}"
             return Command.safe_stop(self.n, reason, time.perf_counter() - start)
         u, alpha, status, pairs = result
-        elapsed = time.perf_counter() - start
         if status != STATUS_OK:
-            return Command.safe_stop(self.n, status, elapsed)
+            return self._fallback_command(t, q, s, human, status, start)
+        elapsed = time.perf_counter() - start
         return Command(u=u, alpha=alpha, status=STATUS_OK, solve_time=elapsed, pairs=pairs)
+
+    def _fallback_command(self, t, q, s, human, reason: str, start: float) -> Command:
+        """When the QP step fails: the baseline's command (minimum-norm path following,
+        scaled until the period bound certifies it), status ``fallback (<reason>)``."""
+        self._fallback.segment_names = self.segment_names
+        command = self._fallback.command(t, np.asarray(q, float), float(s), human)
+        elapsed = time.perf_counter() - start
+        if command.status != STATUS_OK:
+            return Command.safe_stop(self.n, reason, elapsed)
+        return Command(
+            command.u, command.alpha, f"{STATUS_FALLBACK} ({reason})", elapsed, command.pairs
+        )
 
     # ---------------------------------------------------------------------------- helpers
     def _initial_guess(self, q: np.ndarray, s: float):
@@ -226,7 +242,7 @@ class NmpcController:
                 if status != STATUS_OK or ssm is None:
                     break
                 step0 = W[0, :n]
-                if ssm.bound.certified(step0):
+                if not np.all(np.isfinite(step0)) or ssm.bound.certified(step0):
                     break
                 W, status, ssm = self._sqp_step(t, q, s, human, U, A, B, step0)
             if status != STATUS_OK:
@@ -238,10 +254,7 @@ class NmpcController:
             if step < self.settings.sqp_step_tol:
                 break
         u0, alpha0 = U[0].copy(), float(A[0])
-        scale = ssm.bound.largest_scale(u0) if ssm is not None else 1.0
-        if scale < 1.0:  # the certified part of the step (docs/robust-planner.md)
-            u0, alpha0 = scale * u0, scale * alpha0
-        status, pairs_log = self._check_stage0(q, s, u0, alpha0, ssm, human)
+        status, pairs_log, u0, alpha0 = self._check_stage0(q, s, u0, alpha0, ssm, human)
         if status != STATUS_OK:
             self._guess_U = None
             return None, 0.0, status, ()
@@ -349,26 +362,38 @@ class NmpcController:
         return W, STATUS_OK, ssm
 
     def _check_stage0(self, q, s, u0, alpha0, ssm, human):
-        """Never trust a QP step blindly: re-check the executed command's constraints."""
-        p, st = self.problem, self.settings
-        limit = p.robot.qdot_max
+        """Never trust a QP step blindly: check it, keep its certified part (period bound),
+        check that too. ``(status, pair logs, u, alpha)`` of what is executed."""
+        limit = self.problem.robot.qdot_max
         if not np.all(np.isfinite(u0)) or not np.isfinite(alpha0):
-            return "qp_nan", ()
+            return "qp_nan", (), u0, alpha0
         if np.any(np.abs(u0) > limit + 1e-9):
-            return "qp_velocity_bound", ()
+            return "qp_velocity_bound", (), u0, alpha0
+        status = self._check_step(q, s, u0, alpha0)
+        scale = ssm.bound.largest_scale(u0) if ssm is not None and status == STATUS_OK else 1.0
+        if scale < 1.0:  # execute the certified part of the step (docs/robust-planner.md)
+            u0, alpha0 = scale * u0, scale * alpha0
+            status = self._check_step(q, s, u0, alpha0)
+        if status != STATUS_OK:
+            return status, (), u0, alpha0
+        if ssm is None:
+            logs = tuple(PairLog("", np.inf, 0.0, np.inf, 0.0) for _ in range(self.R))
+            return STATUS_OK, logs, u0, alpha0
+        names = human_segment_names(human, self.segment_names)
+        return STATUS_OK, ssm.bound.pair_logs(u0, names), u0, alpha0
+
+    def _check_step(self, q, s, u0, alpha0) -> str:
+        """Joint position limits and the true path error (pinocchio) after the step."""
+        p = self.problem
         q1 = q + p.dt * u0
         if np.any(q1 < p.robot.q_min - 1e-9) or np.any(q1 > p.robot.q_max + 1e-9):
-            return "qp_position_bound", ()
-        # pinocchio (RobotModel.task_pose, with a data object kept for the controller): the
-        # executed step's true path error.
+            return "qp_position_bound"
         pin.framesForwardKinematics(p.robot.model, self._pin_data, q1)
         pose = self._pin_data.oMf[p.robot.task_frame_id]
         error = p.task_error(pose.translation, pose.rotation, p.next_s_fast(s, alpha0))
-        if np.linalg.norm(error[:3]) > st.path_check_tol:
-            return "qp_path_error", ()
-        if ssm is None:
-            return STATUS_OK, tuple(PairLog("", np.inf, 0.0, np.inf, 0.0) for _ in range(self.R))
-        return STATUS_OK, ssm.bound.pair_logs(u0, human_segment_names(human, self.segment_names))
+        if np.linalg.norm(error[:3]) > self.settings.path_check_tol:
+            return "qp_path_error"
+        return STATUS_OK
 
 
 def human_segment_names(human: HumanCapsules, names: tuple[str, ...] = ()) -> tuple[str, ...]:

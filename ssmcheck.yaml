@@ -11,6 +11,9 @@ cell:                            # ssmcheck.cell.CellSettings; lengths [m], time
     Z_r: 0.02                    # [m] robot position uncertainty
   sensor_latency: 0.02           # [s]
   control_period: 0.01           # [s]
+  gaps:                          # human motion assumptions (docs/robust-planner.md)
+    v_h_max: 2.0                 # [m/s] no human point faster (ISO 13855)
+    a_h_max: 10.0                # [m/s^2] the person's velocity changes at most this fast
 mpc:                             # ssmcheck.control.nmpc.MpcSettings
   horizon: 8                     # N, as in the paper
 controllers: [mpc]
@@ -21,6 +24,7 @@ scenarios:
       - human_traces/elbow_hinder.csv
       - human_traces/ee_hinder.csv
       - human_traces/handover_0.csv   # real Vicon recording (MIT), see human_traces/README.md
+      - human_traces/pickplace_close_0.csv  # real Vicon recording, hands in the workspace
     controller: mpc
 gate:
   max_regression: 0.05           # [-] fail when an execution time grows by more than 5 %

@@ -63,7 +63,13 @@ def test_no_human_alpha_one_and_nominal_time(runs):
     assert result.verdict is Verdict.PASS, result.messages
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9: controller not yet robust between samples")
+@pytest.mark.xfail(
+    strict=True,
+    reason="issue 9: with eq. (6) certified over each held period for any motion at v_h_max = "
+    "2 m/s (docs/robust-planner.md), the arm 5 cm from the elbow could reach it within the "
+    "30-40 ms the controller cannot see, so the NMPC may not keep alpha = 1 (it stops as the "
+    "baseline does; test_elbow_mpc_no_slower_than_baseline)",
+)
 def test_elbow_mpc_keeps_speed_baseline_stops(runs):
     """Experiments 2-3: a person's arm next to the elbow. The NMPC keeps alpha >= 0.95 (it
     moves the elbow through the null space) with path error <= 1 mm; the baseline scaling,
@@ -83,7 +89,16 @@ def test_elbow_mpc_keeps_speed_baseline_stops(runs):
     assert base_result.verdict is Verdict.PASS, [str(v) for v in base_result.violations[:3]]
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9: controller not yet robust between samples")
+def test_elbow_mpc_no_slower_than_baseline(runs):
+    """Experiments 2-3 under the period guarantee: both controllers verify PASS and the NMPC
+    finishes no later than the baseline scaling (the paper's comparison, issue 9)."""
+    mpc, mpc_result = runs("elbow_hinder", "mpc")
+    base, base_result = runs("elbow_hinder", "scaling")
+    assert mpc_result.verdict is Verdict.PASS, [str(v) for v in mpc_result.violations[:3]]
+    assert base_result.verdict is Verdict.PASS, [str(v) for v in base_result.violations[:3]]
+    assert mpc["t"].iloc[-1] <= base["t"].iloc[-1]
+
+
 def test_end_effector_both_stop_and_resume(runs):
     """Experiment 4 of the paper: a hand on the tool path. Both controllers stop (alpha = 0,
     u = 0) and resume after the person leaves; no sample violates eq. (6)."""

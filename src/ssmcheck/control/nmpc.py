@@ -9,13 +9,15 @@ Per stage ``k = 0..N-1``: state ``x_k = [q_k; s_k]``, input
   orientation rows of a pose task). ``beta_k in [0, 1]`` with cost ``W_beta beta^2`` prefers a
   deadbeat correction of the error, and keeps a full stop (``u = 0, alpha = 0, beta = 1``)
   feasible whatever the error.
-- SSM (11)–(12): ``n_rh J_c(q_k) u_k <= v_max`` per robot capsule against the human predicted
-  to ``t + k dt`` (constant velocity from the latest measurement). At stage 0 — the command
-  that is executed — every robot capsule x human capsule pair is a hard row evaluated at the
-  true state (the linearisation is exact there). Later stages keep the ``pairs_per_capsule``
-  most constraining pairs per robot capsule, with ``n``, ``sigma`` and ``v_max`` from the guess
-  (the paper's modified Jacobian ``J_r``), and share one slack ``xi_k >= 0`` (heavily
-  penalised), so that a pessimistic prediction cannot make the executed step infeasible.
+- SSM (11)–(12). Stage 0 — the command that is executed — has one hard row per robot
+  capsule x human capsule pair: the period bound of :mod:`.period_bound` (eq. (6) over the
+  whole held period for every human motion within the cell's assumptions,
+  ``docs/robust-planner.md``), linearised around the guess. Later stages keep the
+  ``pairs_per_capsule`` most constraining pairs per robot capsule against the human predicted
+  to ``t + k dt`` (constant velocity, grown as at stage 0), with ``n``, ``sigma`` and ``v_max``
+  from the guess (the paper's modified Jacobian ``J_r``), and share one slack ``xi_k >= 0``
+  (heavily penalised), so that a pessimistic prediction cannot make the executed step
+  infeasible.
 - Bounds (13) on ``q``, ``u``, ``s``, ``alpha``; cost (14) ``W_a (1-alpha)^2 + W_u |u|^2``.
 
 One SQP step per control period (RTI, Gauss–Newton; the cost is already quadratic), warm
@@ -23,10 +25,13 @@ started by shifting. The QP is solved by one of two back ends (``qp_solver``): b
 condensed (states eliminated) and solved by a DAQP model kept warm between steps
 (:mod:`.qp_condensed`); or HPIPM (robust mode, started from the shifted primal guess)
 through ``casadi.conic`` with the OCP structure given explicitly. The QP's status and the
-executed step (speeds, joint limits, true path error from pinocchio, every SSM pair) are
-checked on every step; a failure retries once from a cold guess, then returns the safe stop
-``u = 0, alpha = 0`` with the reason. ``solver="ipopt"`` is the reference full solve: the same
-NLP solved to convergence by Gauss–Newton SQP (re-linearising until the step is below
+step (speeds, joint limits, true path error from pinocchio) are checked on every step; a step
+the period bound does not certify is re-linearised (twice at most), then only its certified
+part ``lambda (u, alpha)`` is executed. A failure retries once from a cold guess, then
+executes the baseline's certified command (status ``fallback (<reason>)``); when the
+baseline's certified step from the same state has a larger ``alpha``, it is executed instead
+(status ``baseline_step``). ``solver="ipopt"`` is the reference full solve: the same NLP
+solved to convergence by Gauss–Newton SQP (re-linearising until the step is below
 ``sqp_step_tol``), each subproblem solved by IPOPT.
 
 How a step is computed (the control period is a few milliseconds): all stages are linearised
@@ -61,6 +66,7 @@ from ssmcheck.human import HumanCapsules, predict
 from ssmcheck.robot.capsules import capsule_labels
 
 STATUS_FALLBACK = "fallback"  # the QP failed; the certified baseline command was executed
+STATUS_BASELINE = "baseline_step"  # the baseline's certified step progressed more
 _CERTIFY_RETRIES = 2  # [-] re-linearisations of the stage-0 rows around an uncertified step
 _INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
 _HPIPM_OPTIONS: dict[str, Any] = {
@@ -90,7 +96,6 @@ class MpcSettings:
     solver: Literal["rti", "ipopt"] = "rti"  # ipopt: full solve (SQP to convergence)
     max_sqp_iterations: int = 30  # [-] full solve only
     sqp_step_tol: float = 1e-8  # [rad/s] full solve: stop when the step is this small
-    check_tol: float = 1e-6  # tolerance of the stage-0 constraint check [m/s]
     compiled: bool = True  # linearisation and capsule distances as gcc-compiled C (cached)
     # QP back end of the RTI step: the condensed QP by DAQP, warm (:mod:`.qp_condensed`), or
     # the multistage QP by HPIPM through casadi.conic.
@@ -108,7 +113,6 @@ class MpcSettings:
             "path_check_tol",
             "slack_weight",
             "slack_linear",
-            "check_tol",
         ):
             if not getattr(self, name) > 0:
                 raise ProjectError(f"{name} must be > 0", field=f"mpc.{name}")
@@ -177,6 +181,15 @@ class NmpcController:
         u, alpha, status, pairs = result
         if status != STATUS_OK:
             return self._fallback_command(t, q, s, human, status, start)
+        if alpha < 1.0 and human.segment_count:
+            # The certified part of the NMPC's step can progress less than the baseline's
+            # certified step from the same state (the step's null-space motion is scaled
+            # too): then execute the baseline's (docs/robust-planner.md).
+            self._fallback.segment_names = self.segment_names
+            other = self._fallback.command(t, np.asarray(q, float), float(s), human)
+            if other.status == STATUS_OK and other.alpha > alpha:
+                elapsed = time.perf_counter() - start
+                return Command(other.u, other.alpha, STATUS_BASELINE, elapsed, other.pairs)
         elapsed = time.perf_counter() - start
         return Command(u=u, alpha=alpha, status=STATUS_OK, solve_time=elapsed, pairs=pairs)
 

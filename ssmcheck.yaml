@@ -13,7 +13,7 @@ cell:                            # ssmcheck.cell.CellSettings; lengths [m], time
   control_period: 0.01           # [s]
   gaps:                          # human motion assumptions (docs/robust-planner.md)
     v_h_max: 2.0                 # [m/s] no human point faster (ISO 13855)
-    a_h_max: 10.0                # [m/s^2] the person's velocity changes at most this fast
+    a_h_max: 20.0                # [m/s^2] the person's velocity changes at most this fast
 mpc:                             # ssmcheck.control.nmpc.MpcSettings
   horizon: 8                     # N, as in the paper
 controllers: [mpc]

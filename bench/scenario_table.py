@@ -1,9 +1,9 @@
-"""The README scenario table: every bundled scenario with NMPC, baseline scaling and nominal.
+"""The README scenario table: every bundled scenario with the NMPC and the baseline scaling.
 
-Runs ``ssmcheck check`` on a copy of the bundled project with ``controllers: [mpc, scaling,
-nominal]`` (plus the bead task with the pick-and-place recording), then prints one Markdown row
-per trajectory x human: verdict and execution time per controller, nominal duration, and the
-NMPC's minimum separation and worst SSM margin (the verifier's figures, sample check).
+Runs ``ssmcheck check`` on a copy of the bundled project with ``controllers: [mpc, scaling]``
+(plus the bead task with the pick-and-place recording), then prints one Markdown row per
+trajectory x human: verdict and execution time per controller, nominal duration, and the
+NMPC's minimum separation and worst SSM margin (the verifier's figures).
 
     .venv/bin/python bench/scenario_table.py [--out DIR]
 """
@@ -20,7 +20,7 @@ from pathlib import Path
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
-CONTROLLERS = ("mpc", "scaling", "nominal")
+CONTROLLERS = ("mpc", "scaling")
 
 
 def main() -> int:

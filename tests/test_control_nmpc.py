@@ -390,15 +390,15 @@ def _reference_stage0_rows(ctrl, t, q, human, lin, u):
                 np.zeros(1),
             )
             D, normal, sa = float(pair.distance[0, 0]), pair.normal[0, 0], float(pair.sa[0, 0])
-            c = 1.0 - eps / D if D > eps else -1.0
+            c = 1.0 - eps / D if D > eps else 1.0  # full cone: the row along n*
             Jc = (1 - sa) * lin.J_p0[0, i] + sa * lin.J_p1[0, i]
             v = Jc @ u
             across = v - (v @ normal) * normal
             g = across / np.linalg.norm(across) if np.linalg.norm(across) > 1e-9 else 0 * v
-            G[i, j] = (c * normal + np.sqrt(1 - c * c) * g) @ Jc
+            G[i, j] = (c * normal + np.sqrt(max(1 - c * c, 0.0)) * g) @ Jc
             d_lo = max(D - ctrl.robot_radius[i] - human.radius[0, j] - eps, 0.0)
             v_max = max_approach_speed(d_lo, p.human.v_h_max, p.ssm)
-            h[i, j] = max(v_max - accel * dt, 0.0)
+            h[i, j] = max(v_max - accel * dt, 1e-3)  # the QP's row floor [m/s]
     return G, h
 
 

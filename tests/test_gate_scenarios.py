@@ -93,12 +93,11 @@ def test_gate_fails_on_a_real_ssm_violation(tmp_path):
     assert ssm["violations"] > 0
 
 
-@pytest.mark.xfail(strict=True, reason="issue 9: controller not yet robust between samples")
 def test_gate_fails_on_a_cycle_time_regression(tmp_path):
     """A trajectory change: the reel insertion made 3 cm longer (to x = 0.73 m, towards where
-    the hand blocks the tool). The run stays compliant (PASS) but takes 9.98 s instead of the
-    committed baseline's 9.38 s (+6.4 % > 5 %, measured): the gate exits 1. The unchanged trajectory
-    against the same committed baseline exits 0."""
+    the hand blocks the tool). The run stays compliant (PASS) but takes more than 5 % longer
+    than the committed baseline: the gate exits 1. The unchanged trajectory against the same
+    committed baseline exits 0 (same cell as the bundled project)."""
     committed = json.loads((ROOT / "reports" / "baseline.json").read_text(encoding="utf-8"))
     name = "reel_insertion_panda+ee_hinder@mpc"
     baseline = _baseline(tmp_path, name, committed["scenarios"][name]["execution_time"])
@@ -110,7 +109,8 @@ def test_gate_fails_on_a_cycle_time_regression(tmp_path):
     (changed / "trajectories" / "reel_insertion_panda.yaml").write_text(longer, encoding="utf-8")
     project = changed / "ssmcheck.yaml"
     project.write_text(
-        f"version: 1\nrobot: panda\nallow_paths: [{ROOT / 'human_traces'}]\nscenarios:\n"
+        f"version: 1\nrobot: panda\nallow_paths: [{ROOT / 'human_traces'}]\n"
+        "cell: {gaps: {a_h_max: 20.0}}\nscenarios:\n"
         "  - trajectories: [trajectories/reel_insertion_panda.yaml]\n"
         f"    humans: [{ROOT / 'human_traces' / 'ee_hinder.csv'}]\n"
         "    controller: mpc\n",
@@ -118,9 +118,11 @@ def test_gate_fails_on_a_cycle_time_regression(tmp_path):
     )
     slow = _gate(project, baseline, tmp_path / "out")
     assert slow.returncode == 1, slow.stdout + slow.stderr
-    found = re.search(r"is \+([0-9.]+) % against the baseline 9\.380 s", slow.stdout)
+    base = committed["scenarios"][name]["execution_time"]
+    found = re.search(rf"is \+([0-9.]+) % against the baseline {base:.3f} s", slow.stdout)
     assert found and float(found.group(1)) > 5.0, slow.stdout
     report = json.loads((tmp_path / "out" / "report.json").read_text(encoding="utf-8"))
     assert report["scenarios"][0]["verdict"] == "PASS"
-    same = _gate(_project(tmp_path, "ee_hinder.csv"), baseline, tmp_path / "out2")
+    cell = "cell: {gaps: {a_h_max: 20.0}}\n"  # the bundled project's
+    same = _gate(_project(tmp_path, "ee_hinder.csv", cell), baseline, tmp_path / "out2")
     assert same.returncode == 0, same.stdout + same.stderr

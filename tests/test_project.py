@@ -174,7 +174,7 @@ def test_missing_file(tmp_path):
 
 def test_bundled_default_project():
     """The bundled default: Panda reel insertion x the three scripted human traces and the
-    real handover recording, NMPC."""
+    two real recordings (handover, pick-and-place), NMPC."""
     project = load_project(bundled_project_path())
     assert bundled_project_path() == (REPO / "ssmcheck.yaml").resolve()
     assert [s.name for s in project.scenarios] == [
@@ -182,6 +182,7 @@ def test_bundled_default_project():
         "reel_insertion_panda+elbow_hinder@mpc",
         "reel_insertion_panda+ee_hinder@mpc",
         "reel_insertion_panda+handover_0@mpc",
+        "reel_insertion_panda+pickplace_close_0@mpc",
     ]
     assert project.robot == "panda"
 

@@ -2,7 +2,7 @@
 closed loop, then verified (slow; issue 9).
 
 Panda, bundled reel insertion (0.30 m at 0.05 m/s), cell of the bundled project (sensor latency
-0.02 s, dt 0.01 s, T_r 0.15 s, v_h_max 2.0 m/s, max_bridge 0.1 s, a_h_max 10 m/s^2) unless
+0.02 s, dt 0.01 s, T_r 0.15 s, v_h_max 2.0 m/s, max_bridge 0.1 s, a_h_max 20 m/s^2) unless
 stated. Every executed period is certified by the period bound (docs/robust-planner.md), so
 the runs pass by construction wherever the person stays within the assumptions; what a test
 measures is whether the task completes and that the verifier agrees.
@@ -22,7 +22,7 @@ pytestmark = pytest.mark.slow
 
 REPO = Path(__file__).resolve().parents[1]
 TORSO_GAP = (6.82, 7.02)  # [s] last and next observation of the torso in pickplace_close_0
-PROJECT_CELL = CellSettings(gaps=GapSettings(a_h_max=10.0))  # as in ssmcheck.yaml
+PROJECT_CELL = CellSettings(gaps=GapSettings(a_h_max=20.0))  # as in ssmcheck.yaml
 
 
 def _run(

@@ -67,6 +67,7 @@ from ssmcheck.robot.capsules import capsule_labels
 
 STATUS_FALLBACK = "fallback"  # the QP failed; the certified baseline command was executed
 STATUS_BASELINE = "baseline_step"  # the baseline's certified step progressed more
+_ROW_FLOOR = 1e-3  # [m/s] smallest right-hand side of a stage-0 row (see _ssm_rows)
 _CERTIFY_RETRIES = 2  # [-] re-linearisations of the stage-0 rows around an uncertified step
 _INF = 1e8  # HPIPM's stand-in for infinity (casadi option "inf")
 _HPIPM_OPTIONS: dict[str, Any] = {
@@ -321,7 +322,10 @@ class NmpcController:
         limits = np.array(geometry.v_max)
         G, h = bound.rows(u0)
         coefficients[0] = G
-        limits[0] = np.maximum(h, 0.0)  # u = 0 stays feasible; the certificate decides
+        # The linearised path rows leave the stop feasible only to second order, so the rows
+        # get a small floor (a relaxation of the QP, not of the guarantee: the certificate
+        # decides what is executed).
+        limits[0] = np.maximum(h, _ROW_FLOOR)
         # Rows per robot capsule, most constraining human capsule first.
         order = np.argsort(limits + 1e-9 * geometry.d, axis=-1)
         return _SsmRows(geometry, coefficients, order, limits, bound)

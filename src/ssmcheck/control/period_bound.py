@@ -259,6 +259,8 @@ class PeriodBound:
         across = vc - np.einsum("rsa,rsa->rs", vc, self.normal)[..., None] * self.normal
         size = np.linalg.norm(across, axis=-1, keepdims=True)
         g = np.where(size > 1e-9, across / np.maximum(size, 1e-300), 0.0)
+        full = c <= -1.0  # every direction possible: constrain along n* (the certificate
+        c, s = np.where(full, 1.0, c), np.where(full, 0.0, s)  # then stops the capsule)
         direction = c[..., None] * self.normal + s[..., None] * g
         G = np.einsum("rsa,rsan->rsn", direction, Jc)
         return G, limit - (A * self.dt)[:, None]

@@ -24,7 +24,6 @@ scenarios:
       - human_traces/elbow_hinder.csv
       - human_traces/ee_hinder.csv
       - human_traces/handover_0.csv   # real Vicon recording (MIT), see human_traces/README.md
-      - human_traces/pickplace_close_0.csv  # real Vicon recording, hands in the workspace
     controller: mpc
 gate:
   max_regression: 0.05           # [-] fail when an execution time grows by more than 5 %

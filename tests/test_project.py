@@ -174,7 +174,8 @@ def test_missing_file(tmp_path):
 
 def test_bundled_default_project():
     """The bundled default: Panda reel insertion x the three scripted human traces and the
-    two real recordings (handover, pick-and-place), NMPC."""
+    real handover recording, NMPC (the pick-and-place recording breaks v_h_max: not in the
+    default project, see README)."""
     project = load_project(bundled_project_path())
     assert bundled_project_path() == (REPO / "ssmcheck.yaml").resolve()
     assert [s.name for s in project.scenarios] == [
@@ -182,7 +183,6 @@ def test_bundled_default_project():
         "reel_insertion_panda+elbow_hinder@mpc",
         "reel_insertion_panda+ee_hinder@mpc",
         "reel_insertion_panda+handover_0@mpc",
-        "reel_insertion_panda+pickplace_close_0@mpc",
     ]
     assert project.robot == "panda"
 

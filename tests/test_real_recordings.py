@@ -16,7 +16,7 @@ import pytest
 
 from ssmcheck.cell import CellSettings, GapSettings
 from ssmcheck.sim.simulate import SimulationRequest, simulate
-from ssmcheck.verify import Verdict, VerificationResult, verify_run
+from ssmcheck.verify import VerificationResult, verify_run
 
 pytestmark = pytest.mark.slow
 
@@ -47,18 +47,19 @@ def _run(
     return verify_run(out)
 
 
-def test_handover_passes_without_crediting_velocity(tmp_path):
+def _failed(result: VerificationResult) -> set[str]:
+    return {c.name for c in result.checks if c.violations}
+
+
+def test_handover_complies_without_crediting_velocity(tmp_path):
     """Handover recording with the strictest cell (no a_h_max: v_h = v_h_max = 2 m/s for
-    every pair): PASS, every check examined every sample."""
+    every pair): the robot breaks no check, every check examined every sample; the only
+    finding is human_speed (the recorded hand reaches 2.03 m/s > v_h_max for 4 samples)."""
     r = _run(tmp_path, "handover_0.csv", cell=CellSettings())
-    assert r.verdict is Verdict.PASS, r.violations[:5]
+    assert _failed(r) == {"human_speed"}, r.violations[:5]
     K = r.summary.samples
     expected = {"ssm_between_samples": K - 1, "reaction_time": 1, "requirements": 1}
     assert all(c.samples_checked == expected.get(c.name, K) for c in r.checks)
-
-
-def _failed(result: VerificationResult) -> set[str]:
-    return {c.name for c in result.checks if c.violations}
 
 
 @pytest.mark.parametrize("controller", ["mpc", "scaling"])
@@ -78,7 +79,7 @@ def test_pickplace_complies_through_the_long_gap(tmp_path, controller):
     ("human", "translation", "findings"),
     [
         ("pickplace_close_0.csv", [0.0, 0.06, 0.0], {"human_speed"}),  # 6 cm to the hand
-        ("handover_0.csv", [-0.15, 0.0, 0.0], set()),  # 15 cm closer to the robot base
+        ("handover_0.csv", [-0.15, 0.0, 0.0], {"human_speed"}),  # 15 cm closer to the base
     ],
 )
 def test_other_placements_of_the_recordings_comply(tmp_path, human, translation, findings):

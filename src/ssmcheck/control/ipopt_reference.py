@@ -13,6 +13,7 @@ stage-0 checks as the RTI controller. Position tasks (m = 3) only.
 
 from __future__ import annotations
 
+import inspect
 import time
 
 import casadi as ca
@@ -50,7 +51,7 @@ class IpoptReference(NmpcController):
         nlp = self._nlps.get(S_h)
         if nlp is None:
             nlp = self._nlps[S_h] = _Nlp(self, layout, S_h)
-        ssm = self._ssm_rows(t, human, lin)
+        ssm = self._rows(t, human, lin, Q, U[0])
         p = self.problem
         ds = np.array([p.predict_s_jacobian(S[k], A[k]) for k in range(N)]).reshape(N, 2)
         s_rhs = ds[:, 0] * S[:N] + ds[:, 1] * A - S[1:]
@@ -69,13 +70,23 @@ class IpoptReference(NmpcController):
         W = z[layout._w_cols[:, None] + np.arange(self.nw)]
         U, A, B = W[:, :n], np.clip(W[:, n], 0, 1), np.clip(W[:, n + 2], 0, 1)
         u0, alpha0 = U[0].copy(), float(A[0])
-        status, pairs_log = self._check_stage0(q, s, u0, alpha0, ssm, human)
+        checked = self._check_stage0(q, s, u0, alpha0, ssm, human)
+        status, pairs_log = checked[:2]
+        if len(checked) == 4:  # the controller also returns the certified part it executes
+            u0, alpha0 = checked[2], float(checked[3])
         if status != STATUS_OK:
             self._guess_U = self._guess_z = None
             return None, 0.0, status, ()
         self._guess_U, self._guess_alpha, self._guess_beta = U.copy(), A.copy(), B.copy()
         self._guess_z = z
         return u0, alpha0, STATUS_OK, pairs_log
+
+    def _rows(self, t, human, lin, Q, u_guess):
+        """The RTI controller's SSM rows for this step (stage 0 linearised around ``u_guess``
+        where the controller's rows take one)."""
+        if len(inspect.signature(self._ssm_rows).parameters) == 3:
+            return self._ssm_rows(t, human, lin)
+        return self._ssm_rows(t, human, lin, Q, u_guess)
 
     def _warm_start(self, layout, Q, S, U, A, B) -> np.ndarray:
         """The previous solution shifted by one stage (or the rollout of the cold guess)."""

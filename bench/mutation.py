@@ -482,6 +482,8 @@ def markdown(mutants: list[Mutant], runs: dict[str, dict], equivalent: dict[str,
     for name, info in runs.items():
         ran = info.get("rerun", {}).get(name)
         ran = f"{ran} (survivors of the run before)" if ran is not None else "all"
+        if info.get("source", {}).get(name) != _source_hash(name):
+            ran += " **(module changed since: re-run it)**"
         cpu = info.get("cpu_s", {}).get(name, "")
         out.append(
             f"| {name} | {info['date']} | `{info['commit']}` | {info['cosmic_ray']} | "

@@ -6,12 +6,11 @@ k / rate. Bad files must give one line naming the file and the field, exit 2, no
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import assert_one_line_exit_2, identity_placement, ssmcheck
 from numpy.testing import assert_allclose
 
 from ssmcheck.errors import HumanTraceError
@@ -112,15 +111,5 @@ def test_cut_off_files_exit_2_and_do_not_hang(tmp_path: Path, arm_file: Path, ke
     """A C3D file cut anywhere is refused in one line, exit 2 (ezc3d alone hangs on some)."""
     cut = tmp_path / "cut.c3d"
     cut.write_bytes(arm_file.read_bytes()[:keep])
-    placement = tmp_path / "placement.yaml"
-    placement.write_text("rotation: {rpy_deg: [0, 0, 0]}\ntranslation: [0, 0, 0]\n")
-    proc = subprocess.run(
-        [sys.executable, "-m", "ssmcheck", "human", "inspect", str(cut)]
-        + ["--transform", str(placement)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert proc.returncode == 2, proc.stderr
-    assert "cut.c3d" in proc.stderr and "Traceback" not in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
+    proc = ssmcheck("human", "inspect", str(cut), "--transform", str(identity_placement(tmp_path)))
+    assert_one_line_exit_2(proc, "cut.c3d")

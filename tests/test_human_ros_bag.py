@@ -7,12 +7,11 @@ offset, worked out in each test's docstring.
 
 from __future__ import annotations
 
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import assert_one_line_exit_2, identity_placement, ssmcheck
 from numpy.testing import assert_allclose
 
 from ssmcheck.errors import HumanTraceError
@@ -193,15 +192,5 @@ def test_bad_bag_exits_2_naming_the_bag(tmp_path: Path) -> None:
     """A bag directory with a broken metadata.yaml: one line, exit 2, the bag named."""
     bag = write_poses(tmp_path / "bag", {"hand": [(T0, (0.0, 0.0, 0.0))]})
     (bag / "metadata.yaml").write_text("rosbag2_bagfile_information: {version: 99}\n")
-    placement = tmp_path / "placement.yaml"
-    placement.write_text("rotation: {rpy_deg: [0, 0, 0]}\ntranslation: [0, 0, 0]\n")
-    proc = subprocess.run(
-        [sys.executable, "-m", "ssmcheck", "human", "inspect", str(bag)]
-        + ["--transform", str(placement)],
-        capture_output=True,
-        text=True,
-        timeout=60,
-    )
-    assert proc.returncode == 2, proc.stderr
-    assert str(bag) in proc.stderr and "bag" in proc.stderr and "Traceback" not in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
+    proc = ssmcheck("human", "inspect", str(bag), "--transform", str(identity_placement(tmp_path)))
+    assert_one_line_exit_2(proc, str(bag), "bag")

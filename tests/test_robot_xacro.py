@@ -6,13 +6,12 @@ computed by pinocchio from that independent file, must equal the xacro model's.
 
 from __future__ import annotations
 
-import subprocess
-import sys
 import sysconfig
 from pathlib import Path
 
 import numpy as np
 import pytest
+from cli_run import assert_one_line_exit_2, ssmcheck
 from numpy.testing import assert_allclose
 
 from ssmcheck.errors import RobotModelError
@@ -127,12 +126,5 @@ def test_bad_xacro_exits_2_in_one_line(tmp_path: Path) -> None:
     bad.write_text(MAIN.replace('<xacro:include filename="parts/seg.xacro"/>', ""))
     with pytest.raises(RobotModelError, match="xacro cannot expand it"):
         expand_xacro(bad)
-    proc = subprocess.run(
-        [sys.executable, "-m", "ssmcheck", "robot", "inspect", str(bad)],
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-    assert proc.returncode == 2, proc.stderr
-    assert "bad.urdf.xacro" in proc.stderr and "Traceback" not in proc.stderr
-    assert len(proc.stderr.strip().splitlines()) == 1
+    proc = ssmcheck("robot", "inspect", str(bad))
+    assert_one_line_exit_2(proc, "bad.urdf.xacro")

@@ -335,11 +335,38 @@ def test_normal_is_unit_and_points_from_a_to_b(p: np.ndarray, ra: float, rb: flo
         assert abs(np.dot(r.normal, diff) - r.centre_distance) <= 1e-12
     else:
         assert abs(np.dot(r.normal, diff)) <= r.centre_distance + 1e-15
-        common = np.cross(p[1] - p[0], p[3] - p[2])
+        da, db = p[1] - p[0], p[3] - p[2]
+        # Directions scaled to max-norm 1 before crossing, so that the reference itself does
+        # not underflow for segments ~1e-80 m long (np.linalg.norm squares its input).
+        da = da / max(np.max(np.abs(da)), 1e-300)
+        db = db / max(np.max(np.abs(db)), 1e-300)
+        common = np.cross(da, db)
         if np.linalg.norm(common) > 0.0:
             assert_allclose(r.normal, common / np.linalg.norm(common), atol=1e-12)
         else:
             assert_array_equal(r.normal, [1.0, 0.0, 0.0])
+
+
+@pytest.mark.parametrize("scale", [1e-78, 1e-80, 1e-100, 1e-150])
+def test_fallback_normal_is_unit_for_tiny_segments(scale: float) -> None:
+    """Touching segments ~1e-80 m long still get a unit fallback normal along da x db.
+
+    Hand derivation: da = (4.6, 0, 0.3) s, db = (1, 1.3, 0.2) s meet at the origin, so the
+    fallback is da x db / |da x db| = (-0.39, -0.62, 5.98) / 6.0247 whatever s is. The raw
+    cross product of the unscaled directions squares to a subnormal below s ~ 1e-77 and its
+    normalisation drifted to |n| = 1 - 1.7e-6 at s = 1e-80 before the fix.
+    """
+    r = capsule_distance(
+        np.zeros(3),
+        np.array([4.6, 0.0, 0.3]) * scale,
+        0.0,
+        np.zeros(3),
+        np.array([1.0, 1.3, 0.2]) * scale,
+        0.0,
+    )
+    expected = np.array([-0.39, -0.62, 5.98]) / np.sqrt(0.39**2 + 0.62**2 + 5.98**2)
+    assert abs(np.linalg.norm(r.normal) - 1.0) <= 1e-12
+    assert_allclose(r.normal, expected, atol=1e-12)
 
 
 def test_normal_below_resolution_is_the_fallback() -> None:

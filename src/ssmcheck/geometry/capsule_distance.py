@@ -90,6 +90,12 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     )
 
 
+def _max_scaled(v: np.ndarray) -> np.ndarray:
+    """``v / max|v_i|`` over the last axis (zero vectors unchanged): no underflow."""
+    scale = np.max(np.abs(v), axis=-1, keepdims=True)
+    return v / np.where(scale > 0.0, scale, 1.0)
+
+
 def _ratio01(num: np.ndarray, den: np.ndarray) -> np.ndarray:
     """``clip(num / den, 0, 1)`` where ``den > 0``, else 0 (degenerate segment or parallel)."""
     positive = den > 0.0
@@ -232,7 +238,9 @@ def capsule_distance(
     a0b, a1b, b0b, b1b = np.broadcast_arrays(
         np.asarray(a0, float), np.asarray(a1, float), np.asarray(b0, float), np.asarray(b1, float)
     )
-    common = _cross(a1b - a0b, b1b - b0b)
+    # Each direction scaled to max-norm 1 first: for segments shorter than ~1e-77 m the raw
+    # |da x db|^2 is subnormal and its square root loses the unit length (issue 17).
+    common = _cross(_max_scaled(a1b - a0b), _max_scaled(b1b - b0b))
     common_len = np.sqrt(_dot(common, common))
     fallback = np.where(
         (common_len > 0.0)[..., None],

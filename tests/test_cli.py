@@ -248,7 +248,8 @@ def fake_check(tmp_path, monkeypatch):
         results = [pass_result(), fail_result()]
         for i, r in enumerate(results, start=1):
             on_result(r, i, len(results), 1.5 * i)
-        write_reports(results, [f"markdown:{out_dir}/report.md"], title="cell")
+        specs = [f"markdown:{out_dir}/report.md", f"json:{out_dir}/report.json"]
+        write_reports(results, specs, title="cell")
         return results
 
     monkeypatch.setattr(ssmcheck.check, "run_check", run_check)
@@ -294,6 +295,7 @@ def test_check_json_prints_only_the_report(fake_check, monkeypatch, capsys):
     assert code == 1
     document = json.loads(out)
     assert [s["scenario"] for s in document["scenarios"]] == ["reel_pass", "reel_fast_human"]
+    assert out == (fake_check / "reports" / "report.json").read_text()  # the same document
     assert "[2/2] FAIL" in err
 
 

@@ -84,7 +84,7 @@ def _run(loaded, jobs, out, reports, mode):
     results = run_check(
         loaded, jobs=jobs, out_dir=out, reports=list(reports or []), on_result=output.progress
     )
-    output.finish(results, Path(out) / "report.md")
+    output.finish(results, Path(out))
     return results
 
 

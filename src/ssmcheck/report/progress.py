@@ -55,10 +55,16 @@ class CheckOutput:
             line.append_text(scenario_line(result, self.timings))
             self.err.print(line)
 
-    def finish(self, results: Sequence[VerificationResult], markdown_report: Path) -> None:
-        """The summary (or the JSON report), then the GitHub annotations and job summary."""
+    def finish(self, results: Sequence[VerificationResult], out_dir: Path) -> None:
+        """The summary (or the JSON report), then the GitHub annotations and job summary.
+
+        ``out_dir`` holds the reports ``run_check`` wrote: ``--json`` prints its
+        ``report.json`` (the same document), the job summary gets its ``report.md``.
+        """
+        json_report, markdown_report = Path(out_dir) / "report.json", Path(out_dir) / "report.md"
         if self.mode == "json":
-            self.out.file.write(render_json(results))
+            text = json_report.read_text("utf-8") if json_report.is_file() else render_json(results)
+            self.out.file.write(text)
             self.out.file.flush()
         elif self.mode == "quiet":
             print_quiet(results, self.out, self.timings)

@@ -188,3 +188,32 @@ def largest_scale(
         else:
             hi = mid
     return lo
+
+
+@numba.njit(cache=True)
+def certified(
+    u,
+    J0,
+    J1,
+    moves,
+    arm,
+    dt,
+    rho_h,
+    D,
+    radii,
+    normal,
+    v_human,
+    v_age,
+    v_h_kind,
+    v_h_constant,
+    v_h_max,
+    a_h_max,
+    a_max,
+    T_r,
+    static_margin,
+):  # pragma: no cover - compiled; tested against PeriodBound.certified
+    """True when every margin of ``u`` is >= 0 (stops at the first that is not)."""
+    out = np.empty(D.shape)
+    return _margins(u, J0, J1, moves, arm, dt, rho_h, D, radii, normal, v_human, v_age,
+                    v_h_kind, v_h_constant, v_h_max, a_h_max, a_max, T_r, static_margin, out,
+                    True)  # fmt: skip

@@ -31,6 +31,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from ssmcheck.control import period_kernel
 from ssmcheck.control.base import PairLog
 from ssmcheck.control.capsule_pairs import pairwise_distances
 from ssmcheck.errors import ProjectError
@@ -224,23 +225,31 @@ class PeriodBound:
         )
         return limit - approach
 
+    def _kernel_args(self) -> tuple:
+        """The bound's data as :mod:`.period_kernel` takes it."""
+        a, p = self.assumptions, self.params
+        kind = 2 if p.v_h_mode == "constant" else (0 if a.a_h_max is None else 1)
+        return (
+            self.J0, self.J1, self.moves, self.arm, float(self.dt), float(self.rho_h), self.D,
+            self.radii, self.normal, self.v_human, self.v_age, kind, float(p.v_h_constant),
+            float(a.v_h_max), np.nan if a.a_h_max is None else float(a.a_h_max),
+            float(p.a_max), float(p.T_r), float(p.static_margin),
+        )  # fmt: skip
+
     def certified(self, u: np.ndarray) -> bool:
-        """True when eq. (6) holds over the whole period for every admissible human."""
-        return bool(np.all(self.margins(u) >= 0.0)) if self.D.size else True
+        """True when eq. (6) holds over the whole period for every admissible human: all
+        :meth:`margins` >= 0 (evaluated by the compiled :func:`.period_kernel.certified`)."""
+        if not self.D.size:
+            return True
+        return bool(period_kernel.certified(np.asarray(u, float), *self._kernel_args()))
 
     def largest_scale(self, u: np.ndarray) -> float:
-        """Largest ``lambda`` in [0, 1] (to 1e-9) with ``lambda u`` certified."""
-        u = np.asarray(u, float)
-        if self.D.size == 0 or self.certified(u):
+        """Largest ``lambda`` in [0, 1] (to 1e-9) with ``lambda u`` certified: bisection on
+        :meth:`certified`, compiled (:func:`.period_kernel.largest_scale`)."""
+        if self.D.size == 0:
             return 1.0
-        lo, hi = 0.0, 1.0
-        for _ in range(_BISECTIONS):
-            mid = 0.5 * (lo + hi)
-            if self.certified(mid * u):
-                lo = mid
-            else:
-                hi = mid
-        return lo
+        u = np.asarray(u, float)
+        return float(period_kernel.largest_scale(u, *self._kernel_args(), _BISECTIONS))
 
     def rows(self, u_guess: np.ndarray):
         """Linear rows ``G u <= h`` approximating the certificate around ``u_guess``.

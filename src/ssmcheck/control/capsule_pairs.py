@@ -33,6 +33,12 @@ def _cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
     )
 
 
+def _max_scaled(v: np.ndarray) -> np.ndarray:
+    """``v / max|v_i|`` over the FIRST axis (zero vectors unchanged)."""
+    scale = np.max(np.abs(v), axis=0, keepdims=True)
+    return v / np.where(scale > 0.0, scale, 1.0)
+
+
 def _ratio01(num: np.ndarray, den: np.ndarray) -> np.ndarray:
     """``clip(num / den, 0, 1)`` where ``den > 0``, else 0."""
     positive = den > 0.0
@@ -113,10 +119,12 @@ def pairwise_distances(
     if np.all(separated):
         normal = gap / centre
     else:
-        common_len = np.sqrt(_dot(n, n))
+        # As the geometry module: each direction max-scaled before the cross product.
+        common = _cross(_max_scaled(da), _max_scaled(db))
+        common_len = np.sqrt(_dot(common, common))
         fallback = np.where(
             common_len > 0.0,
-            n / np.where(common_len > 0.0, common_len, 1.0),
+            common / np.where(common_len > 0.0, common_len, 1.0),
             np.array([1.0, 0.0, 0.0]).reshape((3,) + (1,) * len(shape)),
         )
         normal = np.where(separated, gap / np.where(separated, centre, 1.0), fallback)

@@ -113,9 +113,17 @@ void ssmcheck_capsule_pairs(
                 } else if (centre != centre) {
                     for (int c = 0; c < 3; ++c) out[c] = NAN;
                 } else {
-                    double len = sqrt(dot3(n, n));
+                    double sa3[3], sb3[3], m[3];
+                    double ma = fmax(fabs(da[0]), fmax(fabs(da[1]), fabs(da[2])));
+                    double mb = fmax(fabs(db[0]), fmax(fabs(db[1]), fabs(db[2])));
+                    for (int c = 0; c < 3; ++c) {
+                        sa3[c] = da[c] / (ma > 0.0 ? ma : 1.0);
+                        sb3[c] = db[c] / (mb > 0.0 ? mb : 1.0);
+                    }
+                    cross3(sa3, sb3, m);
+                    double len = sqrt(dot3(m, m));
                     if (len > 0.0) {
-                        for (int c = 0; c < 3; ++c) out[c] = n[c] / len;
+                        for (int c = 0; c < 3; ++c) out[c] = m[c] / len;
                     } else {
                         out[0] = 1.0; out[1] = 0.0; out[2] = 0.0;
                     }

@@ -178,9 +178,19 @@ def _rows(
                 if centre >= NORMAL_EPS:
                     ux, uy, uz = gx / centre, gy / centre, gz / centre
                 else:
-                    length = math.sqrt(nn)
+                    # As the geometry module: directions max-scaled before the cross.
+                    ma = max(abs(dax), max(abs(day), abs(daz)))
+                    mb = max(abs(dbx), max(abs(dby), abs(dbz)))
+                    ma = ma if ma > 0.0 else 1.0
+                    mb = mb if mb > 0.0 else 1.0
+                    sx, sy, sz = dax / ma, day / ma, daz / ma
+                    tx, ty, tz = dbx / mb, dby / mb, dbz / mb
+                    mx = sy * tz - sz * ty
+                    my = sz * tx - sx * tz
+                    mz = sx * ty - sy * tx
+                    length = math.sqrt(mx * mx + my * my + mz * mz)
                     if length > 0.0:
-                        ux, uy, uz = nx / length, ny / length, nz / length
+                        ux, uy, uz = mx / length, my / length, mz / length
                     else:
                         ux, uy, uz = 1.0, 0.0, 0.0
                 # Human point velocity at the closest point; approach speed -n . v, >= floor.

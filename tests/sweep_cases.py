@@ -1,7 +1,8 @@
 """A tiny sweepable project and fault-injecting point runners for the sweep tests.
 
 The project: the bundled Panda reel-insertion start pose, a 3 cm line at 0.05 m/s (nominal
-0.6 s, 61 control samples), against the bundled ``nobody`` and ``elbow_hinder`` traces.
+0.6 s, 61 control samples), against the bundled ``nobody`` and ``elbow_hinder`` traces (the
+latter moved 1.5 m away, see :data:`AWAY`).
 The runners wrap :func:`ssmcheck.sweep.compute.compute_point`; they are pickled by value
 (``cloudpickle.register_pickle_by_value``) so that Dask workers, which cannot import this
 test folder, run them.
@@ -32,19 +33,30 @@ timing:
 """
 
 
+# [m] A person in the cell, 1.5 m to the side of where the scripted trace puts them: the sweep
+# tests are about the sweep machinery, so every point must PASS for a reason that does not
+# depend on the controller's behaviour near a person (next to the elbow, the certified
+# planner stops and a 0.6 s task times out: INCOMPLETE).
+AWAY = "[0.0, 1.5, 0.0]"
+
+
 def make_project(folder: Path, humans: tuple[str, ...] = ("nobody", "elbow_hinder")) -> Path:
-    """Write the tiny project into ``folder``; return its ``ssmcheck.yaml``."""
+    """Write the tiny project into ``folder`` (one scenario group per trace; every trace but
+    ``nobody`` placed 1.5 m away, :data:`AWAY`); return its ``ssmcheck.yaml``."""
     (folder / "trajectories").mkdir(parents=True, exist_ok=True)
     (folder / "human_traces").mkdir(exist_ok=True)
     (folder / "trajectories" / "short.yaml").write_text(TRAJECTORY)
     for human in humans:
         shutil.copy(REPO / "human_traces" / f"{human}.csv", folder / "human_traces")
-    listed = ", ".join(f"human_traces/{h}.csv" for h in humans)
+    groups = "".join(
+        f"  - trajectories: [trajectories/short.yaml]\n    humans: [human_traces/{h}.csv]\n"
+        + (f"    human_options: {{transform: {{translation: {AWAY}}}}}\n" if h != "nobody" else "")
+        for h in humans
+    )
     project = folder / "ssmcheck.yaml"
     project.write_text(
         "version: 1\nrobot: panda\ncell: {ssm: {T_r: 0.15}}\nmpc: {horizon: 8}\n"
-        "controllers: [mpc]\nscenarios:\n"
-        f"  - trajectories: [trajectories/short.yaml]\n    humans: [{listed}]\n"
+        f"controllers: [mpc]\nscenarios:\n{groups}"
     )
     return project
 
